@@ -1,0 +1,78 @@
+"""The export the grasp package consumes: a graph variant as plain numpy arrays.
+
+The grasp package never parses RDF; it reads only this. Node order is deterministic
+(node type, then name), so two exports of the same graph are identical and their
+``digest`` matches.
+"""
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass, field
+
+import numpy as np
+
+NODE_TYPES = ("class", "concept", "task", "instance")  # index = type id in ``node_type``
+RELATIONS = ("is_a", "used_for", "instance_of")  # index = relation id in ``edge_type``
+
+
+@dataclass(frozen=True)
+class Adjacency:
+    """A graph variant as arrays.
+
+    Attributes:
+        names: ``(V,)`` node names (``mug.n.04``, ``pour``, ``025_rolling_pin``).
+        labels: ``(V,)`` human-readable labels (``mug``, ``pick up``) for text embeddings.
+        node_type: ``(V,) int64`` index into :data:`NODE_TYPES`.
+        edge_index: ``(2, E) int64`` directed edges head -> tail (class -> hypernym for Is-A,
+            class -> task for Used-For, instance -> class). Consumers symmetrise as they need.
+        edge_type: ``(E,) int64`` index into :data:`RELATIONS`.
+        edge_score: ``(E,) float64`` confidence (1.0 for curated edges, the generator's score
+            for generated ones).
+        variant: the variant string it was built from (``tasks+wordnet``).
+    """
+
+    names: tuple[str, ...]
+    labels: tuple[str, ...]
+    node_type: np.ndarray
+    edge_index: np.ndarray
+    edge_type: np.ndarray
+    edge_score: np.ndarray
+    variant: str
+    _index: dict = field(default_factory=dict, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_index", {n: i for i, n in enumerate(self.names)})
+
+    @property
+    def num_nodes(self) -> int:
+        return len(self.names)
+
+    @property
+    def num_edges(self) -> int:
+        return int(self.edge_index.shape[1])
+
+    def index(self, name: str) -> int:
+        """Position of node ``name``; ``KeyError`` if the variant does not hold it."""
+        return self._index[name]
+
+    def nodes_of_type(self, node_type: str) -> list[str]:
+        t = NODE_TYPES.index(node_type)
+        return [n for n, k in zip(self.names, self.node_type) if k == t]
+
+    @property
+    def digest(self) -> str:
+        """sha256 over names, types and edges: the identity recorded with every result."""
+        h = hashlib.sha256()
+        h.update("\n".join(self.names).encode())
+        h.update(np.ascontiguousarray(self.node_type, dtype=np.int64).tobytes())
+        h.update(np.ascontiguousarray(self.edge_index, dtype=np.int64).tobytes())
+        h.update(np.ascontiguousarray(self.edge_type, dtype=np.int64).tobytes())
+        return h.hexdigest()
+
+    def dense(self, symmetric: bool = True) -> np.ndarray:
+        """``(V, V) float32`` binary adjacency (no self-loops), symmetrised by default."""
+        a = np.zeros((self.num_nodes, self.num_nodes), dtype=np.float32)
+        a[self.edge_index[0], self.edge_index[1]] = 1.0
+        if symmetric:
+            a = np.maximum(a, a.T)
+        return a

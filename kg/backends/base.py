@@ -1,0 +1,71 @@
+"""The backend interface: a small core, capability flags, optional fast paths.
+
+A backend must implement :meth:`Backend.load` (every record) and :meth:`Backend.apply`
+(one atomic change). Everything else has a generic implementation on top of those two;
+a backend may override a fast path, and a fast path that raises ``NotImplementedError``
+makes the caller fall back to the generic path (the pattern of rdflib's ``Store``).
+"""
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+from kg.records import ChangeSet, Edge, KGData
+
+
+class Backend:
+    #: registry name (``networkx``, ``rdflib``, ``oxigraph``, ``sparql``)
+    name: ClassVar[str] = "base"
+    #: data survives the process (on disk or remote)
+    persistent: ClassVar[bool] = False
+    #: answers SPARQL 1.1 queries natively
+    supports_sparql: ClassVar[bool] = False
+    #: :meth:`apply` is all-or-nothing
+    transactional: ClassVar[bool] = True
+
+    #: instance flag: False for the shipped ontology and read-only opens
+    writable: bool = True
+
+    # ----------------------------------------------------------- the core
+    def load(self) -> KGData:
+        """Every node and edge the backend holds."""
+        raise NotImplementedError
+
+    def apply(self, changes: ChangeSet) -> None:
+        """Apply ``changes`` atomically: afterwards all of it is stored, or none of it."""
+        raise NotImplementedError
+
+    # ----------------------------------------------------------- generic paths
+    def replace(self, data: KGData) -> None:
+        """Make the stored graph equal to ``data`` (one atomic change)."""
+        changes = ChangeSet.replace_all(self.load(), data)
+        if changes:
+            self.apply(changes)
+
+    def is_empty(self) -> bool:
+        return not self.load().nodes
+
+    def describe(self) -> str:
+        """One line naming the backend and where its data lives."""
+        return self.name
+
+    def close(self) -> None:
+        """Release files, locks and connections."""
+
+    # ----------------------------------------------------------- optional fast paths
+    def sparql(self, query: str) -> Any:
+        """Run a SPARQL query natively (RDF backends); else ``NotImplementedError``."""
+        raise NotImplementedError
+
+    def edges_from(self, name: str, relation: str) -> list[Edge]:
+        """Edges ``name -relation-> *`` without loading the whole graph."""
+        raise NotImplementedError
+
+    def edges_to(self, name: str, relation: str) -> list[Edge]:
+        """Edges ``* -relation-> name`` without loading the whole graph."""
+        raise NotImplementedError
+
+    def __enter__(self) -> "Backend":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()

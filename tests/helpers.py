@@ -1,0 +1,71 @@
+"""Test helpers: a real Oxigraph SPARQL server on 127.0.0.1, small generated datasets."""
+from __future__ import annotations
+
+import pickle
+import shutil
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+from pathlib import Path
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+class OxigraphServer:
+    """``oxigraph serve`` (the PyPI ``oxigraph`` package) on a free loopback port."""
+
+    def __init__(self, location: Path):
+        exe = shutil.which("oxigraph") or str(Path(sys.executable).with_name("oxigraph"))
+        self.port = free_port()
+        self.url = f"http://127.0.0.1:{self.port}"
+        self.proc = subprocess.Popen(
+            [exe, "serve", "--location", str(location), "--bind", f"127.0.0.1:{self.port}"],
+            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+        )
+        deadline = time.monotonic() + 20
+        while time.monotonic() < deadline:
+            if self.proc.poll() is not None:
+                raise RuntimeError(f"oxigraph serve exited: {self.proc.stderr.read().decode()}")
+            try:
+                urllib.request.urlopen(self.url + "/query?query=ASK%7B%7D", timeout=1).read()
+                return
+            except OSError:
+                time.sleep(0.05)
+        self.stop()
+        raise RuntimeError("oxigraph serve did not start within 20 s")
+
+    def clear(self) -> None:
+        req = urllib.request.Request(self.url + "/update", data=b"update=DROP%20ALL", method="POST",
+                                     headers={"Content-Type": "application/x-www-form-urlencoded"})
+        urllib.request.urlopen(req, timeout=10).read()
+
+    def stop(self) -> None:
+        if self.proc.poll() is None:
+            self.proc.terminate()
+            try:
+                self.proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+
+
+def write_misc_pkl(root: Path, counts: dict[str, int]) -> Path:
+    """A miniature TaskGrasp ``misc.pkl``: one object per instance of each class, named like the release."""
+    name2wn = {}
+    i = 0
+    for synset, n in sorted(counts.items()):
+        for _ in range(n):
+            i += 1
+            name2wn[f"{i:03d}_{synset.split('.')[0]}"] = synset
+    wn2name = {v: k.split("_", 1)[1] for k, v in name2wn.items()}
+    d = root / "taskgrasp"
+    d.mkdir(parents=True, exist_ok=True)
+    with open(d / "misc.pkl", "wb") as fh:
+        pickle.dump((wn2name, {}, {}, name2wn), fh, protocol=2)
+    return root
