@@ -226,3 +226,6 @@ def init(ctx, source, force):
         n = len(data.nodes)
         e = len(data.edges)
         click.echo(f"initialised {g.backend.describe()}: {n} nodes, {e} edges from {source or SHIPPED.name}")
+
+
+from cli import kg_edit as _kg_edit  # noqa: E402,F401  (registers the editing commands on `kg`)

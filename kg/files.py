@@ -10,10 +10,12 @@ LOCK_TIMEOUT_S = 30.0
 
 
 @contextlib.contextmanager
-def writer_lock(path: str | Path, timeout: float = LOCK_TIMEOUT_S):
-    """Hold ``PATH.lock`` while a file is rewritten; raise :class:`BackendError` after ``timeout``."""
+def writer_lock(path: str | Path, timeout: float | None = None):
+    """Hold ``PATH.lock`` while a file is rewritten; raise :class:`BackendError` after ``timeout``
+    seconds (default :data:`LOCK_TIMEOUT_S`)."""
     from filelock import FileLock, Timeout
 
+    timeout = LOCK_TIMEOUT_S if timeout is None else timeout
     lock = FileLock(str(path) + ".lock", timeout=timeout)
     try:
         lock.acquire()

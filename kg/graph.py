@@ -19,17 +19,14 @@ from dataclasses import dataclass, field
 from functools import cached_property
 
 import networkx as nx
-import numpy as np
 
 from kg import vocab as V
-from kg.adjacency import NODE_TYPES as ADJ_TYPES
-from kg.adjacency import RELATIONS as ADJ_RELATIONS
-from kg.adjacency import Adjacency
 from kg.backends.base import Backend
 from kg.errors import AmbiguousNameError, EmptyStoreError, UnknownNodeError, UnsupportedOperation
 from kg.records import ChangeSet, Edge, KGData, Node
 from kg.variants import ALL, Variant
 
+ADJ_TYPES = ("class", "concept", "task", "instance")  # = kg.adjacency.NODE_TYPES (kept numpy-free here)
 TYPE_ORDER = {t: i for i, t in enumerate(ADJ_TYPES)}
 
 
@@ -74,10 +71,12 @@ class KnowledgeGraph:
 
     def apply(self, changes: ChangeSet) -> None:
         """Store ``changes`` atomically in the backend."""
+        self.backend.check_writable()
         self.backend.apply(changes)
         self._invalidate()
 
     def replace(self, data: KGData) -> None:
+        self.backend.check_writable()
         self.backend.replace(data)
         self._invalidate()
 
@@ -312,8 +311,13 @@ class KnowledgeGraph:
             "backend": self.backend.describe(),
         }
 
-    def adjacency(self, variant=None, min_score: float = 0.0) -> Adjacency:
+    def adjacency(self, variant=None, min_score: float = 0.0) -> "Adjacency":
         """The variant as numpy arrays (see :class:`kg.adjacency.Adjacency`); deterministic order."""
+        import numpy as np
+
+        from kg.adjacency import NODE_TYPES, RELATIONS, Adjacency
+
+        assert NODE_TYPES == ADJ_TYPES
         v = Variant.parse(variant, min_score)
         data = self.view(v)
         nodes = sorted(data.nodes.values(), key=lambda n: (TYPE_ORDER[n.type], n.name))
@@ -329,7 +333,7 @@ class KnowledgeGraph:
             labels=tuple(n.label for n in nodes),
             node_type=np.array([TYPE_ORDER[n.type] for n in nodes], dtype=np.int64),
             edge_index=edge_index,
-            edge_type=np.array([ADJ_RELATIONS.index(r) for _, r, _ in keys], dtype=np.int64),
+            edge_type=np.array([RELATIONS.index(r) for _, r, _ in keys], dtype=np.int64),
             edge_score=np.array([best[k] for k in keys], dtype=np.float64),
             variant=v.name,
         )

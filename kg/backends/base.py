@@ -34,6 +34,13 @@ class Backend:
         """Apply ``changes`` atomically: afterwards all of it is stored, or none of it."""
         raise NotImplementedError
 
+    def check_writable(self) -> None:
+        """Raise :class:`~kg.errors.ReadOnlyError` (with what to do instead) unless writable."""
+        if not self.writable:
+            from kg.errors import ReadOnlyError
+
+            raise ReadOnlyError(f"{self.describe()} was opened read-only")
+
     # ----------------------------------------------------------- generic paths
     def replace(self, data: KGData) -> None:
         """Make the stored graph equal to ``data`` (one atomic change)."""

@@ -48,14 +48,16 @@ class NetworkxBackend(Backend):
             data.add_edge(Edge(**attrs["record"]))
         return data
 
+    def check_writable(self) -> None:
+        if self.shipped:
+            raise ReadOnlyError(
+                "the shipped ontology is read-only; copy it first with `tog --kg PATH kg init` "
+                "(e.g. PATH = my.ttl or oxigraph:DIR) and edit that"
+            )
+        super().check_writable()
+
     def apply(self, changes: ChangeSet) -> None:
-        if not self.writable:
-            if self.shipped:
-                raise ReadOnlyError(
-                    "the shipped ontology is read-only; copy it first with `tog --kg PATH kg init` "
-                    "(e.g. PATH = my.ttl or oxigraph:DIR) and edit that"
-                )
-            raise ReadOnlyError(f"{self.describe()} was opened read-only")
+        self.check_writable()
         if self.path is None:
             self._set(changes.apply_to(self.load()))
             return

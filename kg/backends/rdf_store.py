@@ -13,7 +13,6 @@ from rdflib import URIRef
 
 from kg import vocab as V
 from kg.backends.base import Backend
-from kg.errors import ReadOnlyError
 from kg.rdf import edge_quads, from_triples, node_quads, to_quads, update_text
 from kg.records import ChangeSet, Edge, KGData
 
@@ -64,8 +63,7 @@ class RDFStoreBackend(Backend):
         return from_triples(self._select(LOAD_QUERY))
 
     def apply(self, changes: ChangeSet) -> None:
-        if not self.writable:
-            raise ReadOnlyError(f"{self.describe()} was opened read-only")
+        self.check_writable()
         if not changes:
             return
         current = self.load() if (changes.remove_edges or changes.add_edges) else KGData()
@@ -80,8 +78,7 @@ class RDFStoreBackend(Backend):
 
     def replace(self, data: KGData) -> None:
         """Drop every tog graph and insert ``data``, in one transaction."""
-        if not self.writable:
-            raise ReadOnlyError(f"{self.describe()} was opened read-only")
+        self.check_writable()
         graphs = sorted(URIRef(V.source_iri(s)) for s in self._sources())
         self._write([], to_quads(data), drop_graphs=graphs)
 

@@ -58,6 +58,12 @@ class RdflibBackend(RDFStoreBackend):
         return (q for q in self.ds.quads((None, None, None, None))
                 if q[3] is not None and str(getattr(q[3], "identifier", q[3])).startswith(SOURCE_PREFIX))
 
+    def edges_from(self, name: str, relation: str):
+        raise NotImplementedError  # rdflib's SPARQL engine is slower than the in-memory generic path
+
+    def edges_to(self, name: str, relation: str):
+        raise NotImplementedError
+
     def _select(self, query: str) -> list[tuple]:
         return [tuple(row) for row in self.ds.query(query)]
 

@@ -1,0 +1,103 @@
+"""Ontology edits on every backend (one suite), validation and diff."""
+from __future__ import annotations
+
+import pytest
+
+import kg
+from kg import edit
+from kg.errors import ReadOnlyError, TogError, UnknownNodeError
+from kg.records import ChangeSet, Edge, Node
+
+
+def test_task_edits_round_trip(filled):
+    spec, g = filled
+    g.apply(edit.add_task(g.data(), "chop", like="cut"))
+    assert {e.head for e in g.used_for("chop")} == {e.head for e in g.used_for("cut")}
+    g.apply(edit.link(g.data(), "mug.n.04", "chop"))
+    g.close()
+    g = kg.open(spec)  # a new process would see the same
+    assert ("mug.n.04", "used_for", "chop", "user") in g.data().edges
+    g.apply(edit.unlink(g.data(), "mug.n.04", "chop"))
+    assert "chop" not in [a.task for a in g.affords("mug.n.04")]
+    g.apply(edit.remove_task(g.data(), "chop"))
+    assert "chop" not in g.data().nodes and g.stats()["edges"] == 799
+    assert edit.validate(g.data()) == []
+    g.close()
+
+
+def test_remove_class_reattaches_children(filled):
+    _, g = filled
+    g.apply(edit.remove_class(g.data(), "mug.n.04"))
+    assert "mug.n.04" not in g.data().nodes
+    assert g.show("beer_mug.n.01")["parents"] == ["vessel.n.03"]
+    assert edit.validate(g.data()) == []
+    assert g.stats("tasks")["nodes"] == 130
+
+
+def test_generated_edges_round_trip_with_scores(filled):
+    spec, g = filled
+    from collections import namedtuple
+
+    Proposal = namedtuple("Proposal", "head relation tail score evidence")  # what a generator returns
+    props = [Proposal("mug.n.04", "used_for", "stir", 0.72, "embedding: mug ~ stir"),
+             Proposal("knife.n.01", "used_for", "pour", 0.31, "embedding: knife ~ pour")]
+    g.apply(edit.accept(props, "embedding"))
+    g.close()
+    g = kg.open(spec)
+    e = g.data().edges[("mug.n.04", "used_for", "stir", "generated:embedding")]
+    assert e.score == pytest.approx(0.72) and e.evidence == "embedding: mug ~ stir"
+    assert g.stats("tasks+wordnet+generated", min_score=0.6)["edges"] == 800
+    assert g.stats("tasks+wordnet+generated", min_score=0.3)["edges"] == 801
+    assert g.stats("tasks+wordnet")["edges"] == 799
+    g.close()
+
+
+def test_edit_errors(filled):
+    _, g = filled
+    with pytest.raises(TogError, match="already exists"):
+        edit.add_task(g.data(), "pour")
+    with pytest.raises(UnknownNodeError):
+        edit.link(g.data(), "mug.n.04", "teleport")
+    with pytest.raises(TogError, match="not linked"):
+        edit.unlink(g.data(), "knife.n.01", "drink")
+    with pytest.raises(TogError, match="root"):
+        edit.remove_class(g.data(), "entity.n.01")
+
+
+def test_shipped_ontology_is_never_edited():
+    g = kg.open()
+    with pytest.raises(ReadOnlyError, match="kg init"):
+        g.apply(edit.add_task(g.data(), "chop"))
+
+
+def test_validate_finds_every_problem(shipped):
+    data = shipped.copy()
+    data.add_node(Node("loop_a.n.01", "concept", "loop a", "user"))
+    data.add_node(Node("loop_b.n.01", "concept", "", "user"))
+    data.add_edge(Edge("loop_a.n.01", "is_a", "loop_b.n.01", "user"))
+    data.add_edge(Edge("loop_b.n.01", "is_a", "loop_a.n.01", "user"))
+    data.add_node(Node("orphan.n.01", "class", "orphan", "user"))
+    data.add_edge(Edge("mug.n.04", "used_for", "teleport", "user"))
+    data.add_edge(Edge("pour", "used_for", "drink", "user"))
+    data.add_edge(Edge("mug.n.04", "used_for", "stir", "generated:x", 1.7))
+    problems = edit.validate(data)
+    text = "\n".join(problems)
+    assert "Is-A cycle" in text
+    assert "orphan.n.01 does not reach entity.n.01" in text
+    assert "unknown node teleport" in text
+    assert "joins a task to a task" in text
+    assert "score 1.7 outside [0, 1]" in text
+    assert "loop_b.n.01: no label" in text
+    assert len(problems) >= 7
+
+
+def test_diff_by_source(shipped):
+    b = shipped.copy()
+    b.add_node(Node("chop", "task", "chop", "user"))
+    b.add_edge(Edge("knife.n.01", "used_for", "chop", "user"))
+    del b.edges[("mug.n.04", "used_for", "drink", "stage1")]
+    d = edit.diff(shipped, b)
+    assert [n.name for n in d["nodes_added"]["user"]] == ["chop"]
+    assert [e.key for e in d["edges_added"]["user"]] == [("knife.n.01", "used_for", "chop", "user")]
+    assert [e.key for e in d["edges_removed"]["stage1"]] == [("mug.n.04", "used_for", "drink", "stage1")]
+    assert not d["nodes_removed"]
