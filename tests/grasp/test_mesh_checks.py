@@ -1,0 +1,48 @@
+import numpy as np
+import open3d as o3d
+import pytest
+
+from grasp.geometry import pose_from_axes
+from grasp.mesh_checks import MeshChecker
+
+
+@pytest.fixture(scope="module")
+def rod_checker():
+    # a 3 cm thick vertical cylinder, 20 cm tall, centred at the origin
+    rod = o3d.geometry.TriangleMesh.create_cylinder(0.015, 0.2, resolution=64, split=8)
+    return MeshChecker(rod, n_surface=40_000)
+
+
+def test_side_grasp_around_a_rod_is_good(rod_checker):
+    pose = pose_from_axes([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])  # fingers either side
+    res = rod_checker.check(pose)
+    assert res.collision_free[0] and res.antipodal[0] and res.contact_part[0] == 0
+
+
+def test_hand_through_the_rod_collides(rod_checker):
+    pose = pose_from_axes([0.0, 0.07, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])  # a finger inside the rod
+    assert not rod_checker.check(pose).collision_free[0]
+    pose = pose_from_axes([0.06, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])  # palm inside the rod
+    assert not rod_checker.check(pose).collision_free[0]
+
+
+def test_tilted_closing_is_not_antipodal(rod_checker):
+    # closing axis 45 degrees off the rod's cross-section: contact normals leave the 20 degree cone
+    pose = pose_from_axes([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 1.0])
+    assert not rod_checker.check(pose).antipodal[0]
+
+
+def test_empty_hand_is_not_antipodal(rod_checker):
+    pose = pose_from_axes([0.5, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
+    res = rod_checker.check(pose)
+    assert res.collision_free[0] and not res.antipodal[0] and res.contact_part[0] == -1
+
+
+def test_diagonal_grasp_on_box_edges_is_not_antipodal():
+    box = o3d.geometry.TriangleMesh.create_box(0.03, 0.03, 0.2).translate([-0.015, -0.015, -0.1])
+    checker = MeshChecker(box, n_surface=40_000)
+    square = pose_from_axes([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
+    diagonal = pose_from_axes([0.0, 0.0, 0.0], [1.0, -1.0, 0.0], [1.0, 1.0, 0.0])
+    res = checker.check(np.stack([square, diagonal]))
+    assert res.antipodal.tolist() == [True, False]
+    assert res.summary()["antipodal"] == pytest.approx(0.5)

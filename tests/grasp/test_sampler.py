@@ -1,0 +1,89 @@
+import numpy as np
+import pytest
+
+from grasp.errors import CloudError, NoGraspsError
+from grasp.geometry import is_valid_pose, positions
+from grasp.mesh_checks import MeshChecker
+from grasp.sampler import sample_grasps, select
+
+
+def test_shapes_quality_and_unpacking(mug_grasps):
+    poses, quality = mug_grasps
+    assert poses.shape == (150, 4, 4) and quality.shape == (150,)
+    assert is_valid_pose(poses).all()
+    assert np.all((quality >= 0) & (quality <= 1))
+    assert set(mug_grasps.timings) >= {"normals", "frames", "collision", "antipodal", "total"}
+
+
+def test_deterministic_per_seed(mug):
+    a = sample_grasps(mug[3], n=40, seed=5)
+    b = sample_grasps(mug[3], n=40, seed=5)
+    c = sample_grasps(mug[3], n=40, seed=6)
+    assert np.array_equal(a.poses, b.poses)
+    assert not np.array_equal(a.poses, c.poses)
+
+
+def test_grasps_hold_the_object_and_pass_the_mesh_check(mug, mug_grasps):
+    mesh, labels, names, pts, _ = mug
+    result = MeshChecker(mesh, labels, n_surface=60_000).check(mug_grasps.poses)
+    assert result.collision_free.mean() >= 0.95
+    assert result.antipodal.mean() >= 0.85
+    # grasp centres lie within reach of the object's surface, not far away
+    d = np.linalg.norm(positions(mug_grasps.poses)[:, None] - pts[None], axis=2).min(1)
+    assert d.max() < 0.07
+
+
+def test_thin_blade_gets_grasps():
+    from grasp.synthetic import make_object, sample_cloud
+
+    mesh, labels, names = make_object("knife", seed=0)
+    pts, tri = sample_cloud(mesh, 4096, seed=0)
+    res = sample_grasps(pts, n=300, seed=0)
+    part = MeshChecker(mesh, labels, n_surface=60_000).check(res.poses).contact_part
+    assert (part == names.index("blade")).sum() >= 10
+
+
+def test_select_spreads_grasps(mug_grasps):
+    poses = mug_grasps.poses
+    idx = select(poses, 10)
+    assert len(idx) == 10 == len(set(idx.tolist()))
+    pos = positions(poses)
+
+    def min_gap(ii):
+        d = np.linalg.norm(pos[ii][:, None] - pos[ii][None], axis=2)
+        return d[np.triu_indices(len(ii), 1)].min()
+
+    rand = np.random.default_rng(0).choice(len(poses), 10, replace=False)
+    assert min_gap(idx) > min_gap(rand)
+    assert len(select(poses, 1000)) == len(poses)
+
+
+def test_bad_clouds_raise_clear_errors(mug):
+    pts = mug[3]
+    with pytest.raises(CloudError, match="NaN"):
+        sample_grasps(np.vstack([pts, [[np.nan, 0, 0]]]), n=5)
+    with pytest.raises(CloudError, match="at least"):
+        sample_grasps(pts[:10], n=5)
+    with pytest.raises(CloudError, match=r"\(N, 3\)"):
+        sample_grasps(pts[:, :2], n=5)
+    with pytest.raises(CloudError, match="metres"):
+        sample_grasps(pts * 1000, n=5)
+    with pytest.raises(ValueError):
+        sample_grasps(pts, n=0)
+
+
+def test_rgb_columns_accepted(mug):
+    pts = mug[3]
+    rgb = np.hstack([pts, np.full((len(pts), 3), 128.0)])
+    assert np.array_equal(sample_grasps(rgb, n=10, seed=1).poses, sample_grasps(pts, n=10, seed=1).poses)
+
+
+def test_object_too_big_for_the_hand_has_no_grasps():
+    # a solid 40 cm cube: wider than the 14 cm opening everywhere
+    from grasp.synthetic import sample_cloud
+    import open3d as o3d
+
+    cube = o3d.geometry.TriangleMesh.create_box(0.4, 0.4, 0.4)
+    pts, _ = sample_cloud(cube, 3000, seed=0)
+    with pytest.raises(NoGraspsError):
+        sample_grasps(pts, n=20, seed=0)
