@@ -1,0 +1,1 @@
+"""TaskGrasp data: the real on-disk format, an embedded procedural dataset, splits, statistics."""

@@ -1,0 +1,114 @@
+"""Held-out splits: instance, class or task, k-fold, each category held out exactly once.
+
+Fold ``f`` tests on the ``f``-th quarter of the categories; of the remaining categories about
+0.10 / 0.75 go to validation, the rest to training (overall about 0.65 / 0.10 / 0.25 as in the
+release). Only Stage-1-valid pairs (those with Stage-2 labels) are ever tested; the grasps of a
+Stage-1-negative pair join training and validation as negatives when ``stage1_negatives``.
+Splits are written in the released ``splits_final/{i,o,t}/{fold}/{split}_split.txt`` format.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from grasp.data.taskgrasp import SPLIT_KINDS, DataFormatError, Sample, TaskGraspData, parse_stage2_line
+
+SPLITS = ("train", "val", "test")
+
+
+def category(sample: Sample, kind: str, data: TaskGraspData) -> str:
+    if kind == "instance":
+        return sample.obj
+    if kind == "class":
+        return data.synsets[sample.obj]
+    if kind == "task":
+        return sample.task
+    raise DataFormatError(f"unknown split kind {kind!r}; use instance, class or task")
+
+
+def assign(categories: list[str], folds: int, seed: int, val_fraction: float = 0.10 / 0.75) -> list[dict[str, str]]:
+    """Per fold, ``{category: split}`` with every category in exactly one test fold."""
+    cats = sorted(set(categories))
+    if len(cats) < folds:
+        raise DataFormatError(f"{len(cats)} categories cannot be split into {folds} folds")
+    order = [cats[i] for i in np.random.default_rng(seed).permutation(len(cats))]
+    parts = np.array_split(np.arange(len(order)), folds)
+    out = []
+    for f in range(folds):
+        test = {order[i] for i in parts[f]}
+        rest = [c for c in order if c not in test]
+        n_val = max(1, int(round(val_fraction * len(rest)))) if len(rest) > 1 else 0
+        val = set(rest[:n_val])
+        out.append({c: ("test" if c in test else "val" if c in val else "train") for c in cats})
+    return out
+
+
+def make_splits(data: TaskGraspData, kind: str, folds: int = 4, seed: int = 0,
+                stage1_negatives: bool = True) -> list[dict[str, list[Sample]]]:
+    """``[fold] -> {"train"|"val"|"test": [Sample]}``."""
+    valid = data.samples(stage1_negatives=False)
+    extra = [s for s in data.samples(stage1_negatives) if (s.obj, s.grasp_id, s.task) not in data.stage2]
+    cats = [category(s, kind, data) for s in valid]
+    out = []
+    for table in assign(cats, folds, seed):
+        split: dict[str, list[Sample]] = {k: [] for k in SPLITS}
+        for s in valid:
+            split[table[category(s, kind, data)]].append(s)
+        for s in extra:  # stage-1 negatives: never tested
+            where = table.get(category(s, kind, data), "train")
+            if where != "test":
+                split[where].append(s)
+        out.append(split)
+    return out
+
+
+def write_splits(data: TaskGraspData, kind: str, folds: int = 4, seed: int = 0) -> Path:
+    """Write the Stage-2 lines of each split in the released format; returns the kind's folder."""
+    base = data.root / "splits_final" / SPLIT_KINDS[kind]
+    for f, split in enumerate(make_splits(data, kind, folds, seed, stage1_negatives=False)):
+        d = base / str(f)
+        d.mkdir(parents=True, exist_ok=True)
+        for name, samples in split.items():
+            lines = [s.line(data.stage2[(s.obj, s.grasp_id, s.task)]) for s in samples]
+            tmp = d / f".{name}_split.txt.tmp"
+            tmp.write_text("\n".join(lines) + "\n", encoding="utf-8")
+            tmp.replace(d / f"{name}_split.txt")
+    return base
+
+
+def read_splits(data: TaskGraspData, kind: str, stage1_negatives: bool = True) -> list[dict[str, list[Sample]]]:
+    """Read ``splits_final/<kind>/*``; Stage-1 negatives join train/val by their category."""
+    base = data.root / "splits_final" / SPLIT_KINDS[kind]
+    if not base.is_dir():
+        raise DataFormatError(f"{data.root}: no splits_final/{SPLIT_KINDS[kind]} (write them with `tog data split`)")
+    tasks = set(data.tasks)
+    out = []
+    for fold_dir in sorted((p for p in base.iterdir() if p.name.isdigit()), key=lambda p: int(p.name)):
+        split: dict[str, list[Sample]] = {}
+        table: dict[str, str] = {}
+        for name in SPLITS:
+            path = fold_dir / f"{name}_split.txt"
+            if not path.is_file():
+                raise DataFormatError(f"missing {path}")
+            samples = []
+            for n, raw in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+                if raw.strip():
+                    obj, gid, task, lab = parse_stage2_line(raw, f"{path}:{n}", tasks)
+                    if obj not in data.synsets:
+                        raise DataFormatError(f"{path}:{n}: object {obj} is not in misc.pkl")
+                    s = Sample(obj, gid, task, int(lab == 1))
+                    samples.append(s)
+                    table[category(s, kind, data)] = name
+            split[name] = samples
+        if stage1_negatives:
+            for s in data.samples(True):
+                if (s.obj, s.grasp_id, s.task) in data.stage2:
+                    continue
+                where = table.get(category(s, kind, data), "train")
+                if where != "test":
+                    split[where].append(s)
+        out.append(split)
+    if not out:
+        raise DataFormatError(f"{base}: no fold folders")
+    return out
