@@ -217,14 +217,14 @@ def import_edges(ctx, path, min_score, source_name, as_json):
         g.backend.check_writable()
         data = g.data()
         proposals, unresolved = import_file.read_edges(path, data)
-        kept = [p for p in proposals if float(p.score) >= min_score]
+        kept = [p for p in proposals if p.score is None or float(p.score) >= min_score]
         cs = edit.accept(kept, source_name)
         cs.add_edges = [e for e in cs.add_edges if e.key not in data.edges]
         if cs:
             g.apply(cs)
     if as_json:
         return emit_json({"imported": len(cs.add_edges), "below_min_score": len(proposals) - len(kept),
-                          "unresolved": [dict(u) if not isinstance(u, dict) else u for u in unresolved]})
+                          "unresolved": [u.to_json() for u in unresolved]})
     click.echo(f"imported {len(cs.add_edges)} edges as generated:{source_name}; "
                f"{len(proposals) - len(kept)} below --min-score; {len(unresolved)} rows unresolved")
     for u in unresolved:

@@ -134,7 +134,8 @@ def remove_task(data: KGData, task: str) -> ChangeSet:
 def accept(proposals, method: str) -> ChangeSet:
     """Store generator proposals as edges of source ``generated:<method>`` with their scores."""
     return ChangeSet(add_edges=[
-        Edge(p.head, p.relation, p.tail, V.GENERATED_PREFIX + method, float(p.score), p.evidence) for p in proposals
+        Edge(p.head, p.relation, p.tail, V.GENERATED_PREFIX + method,
+             None if p.score is None else float(p.score), p.evidence) for p in proposals
     ])
 
 

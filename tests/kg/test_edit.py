@@ -101,3 +101,21 @@ def test_diff_by_source(shipped):
     assert [e.key for e in d["edges_added"]["user"]] == [("knife.n.01", "used_for", "chop", "user")]
     assert [e.key for e in d["edges_removed"]["stage1"]] == [("mug.n.04", "used_for", "drink", "stage1")]
     assert not d["nodes_removed"]
+
+
+def test_add_class_from_wordnet_on_every_backend(filled):
+    spec, g = filled
+    g.apply(edit.add_class(g.data(), "cleaver"))
+    g.apply(edit.add_class(g.data(), "corkscrew.n.01", label="corkscrew"))
+    g.close()
+    g = kg.open(spec)
+    assert g.show("cleaver.n.01")["parents"] == ["knife.n.01"]
+    assert "entity.n.01" in g.ancestors("corkscrew.n.01")
+    assert g.data().nodes["cleaver.n.01"].gloss  # the WordNet definition is stored
+    assert "cut" in [a.task for a in g.affords("cleaver.n.01")][:3]
+    assert edit.validate(g.data()) == []
+    with pytest.raises(TogError, match="already an object class"):
+        edit.add_class(g.data(), "cleaver.n.01")
+    g.apply(edit.remove_class(g.data(), "corkscrew.n.01"))
+    assert "opener.n.03" not in g.data().nodes  # its now childless concept went with it
+    g.close()
