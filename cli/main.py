@@ -15,6 +15,11 @@ from cli.lazy import LazyGroup
 COMMAND_GROUPS = {
     "kg": "cli.kg:kg",
     "grasps": "cli.grasps:grasps",
+    "data": "cli.data:data",
+    "train": "cli.experiments:train",
+    "eval": "cli.experiments:evaluate",
+    "ablate": "cli.experiments:ablate",
+    "report": "cli.experiments:report",
 }
 
 

@@ -1,0 +1,179 @@
+"""The paper's tables and charts from a study's results (Markdown, CSV, JSON, PNG).
+
+Table 2 layout: one block per held-out setting, rows = models, columns = instance / class /
+task mAP, the held-out metric marked with ``*``. Table 3 layout: rows = graph variants of
+GCNGrasp with node and edge counts, columns = held-out task / class / instance.
+Every number is labelled with the data it was measured on; the paper's numbers (real TaskGrasp)
+are printed beside, never mixed in.
+"""
+from __future__ import annotations
+
+import csv
+import io
+import json
+from pathlib import Path
+
+from grasp.experiments.metrics import LEVELS
+
+MODEL_NAMES = {"random": "Random", "sgn": "SGN", "sgn-we": "SGN + word embedding", "gcngrasp": "GCNGrasp"}
+MODEL_ORDER = ("random", "sgn", "sgn-we", "gcngrasp")
+SPLIT_NAMES = {"instance": "held-out instance", "class": "held-out class", "task": "held-out task"}
+
+# The paper, Table 2 (real TaskGrasp): setting -> model -> (instance, class, task) mAP
+PAPER_TABLE2 = {
+    "instance": {"random": (59.75, 60.28, 54.76), "sgn": (78.51, 75.08, 68.8), "sgn-we": (79.74, 77.91, 74.36),
+                 "gcngrasp": (80.25, 77.94, 73.71)},
+    "class": {"random": (59.32, 58.73, 52.27), "sgn": (74.2, 72.95, 62.55), "sgn-we": (77.21, 75.51, 63.73),
+              "gcngrasp": (78.81, 76.57, 57.36)},
+    "task": {"random": (59.06, 58.24, 52.37), "sgn": (75.17, 71.59, 63.35), "sgn-we": (78.06, 74.49, 70.55),
+             "gcngrasp": (81.5, 79.56, 76.01)},
+}
+# The paper, Table 3: variant -> (nodes, edges, held-out task, class, instance)
+PAPER_TABLE3 = {"tasks+wordnet": (345, 989, 76.01, 76.57, 80.25), "tasks": (131, 693, 77.54, 75.86, 81.46),
+                "wordnet": (155, 106, 71.77, 70.00, 78.66)}
+
+
+def _default_variant(results: list[dict]) -> str:
+    variants = [r["variant"] for r in results if r["model"] == "gcngrasp"]
+    return "tasks+wordnet" if "tasks+wordnet" in variants else (variants[0] if variants else "tasks+wordnet")
+
+
+def table2(results: list[dict]) -> list[dict]:
+    dv = _default_variant(results)
+    rows = []
+    for split in ("instance", "class", "task"):
+        for model in MODEL_ORDER:
+            r = next((x for x in results if x["model"] == model and x["split"] == split and
+                      (model != "gcngrasp" or x["variant"] == dv)), None)
+            if r is None:
+                continue
+            row = {"setting": split, "model": MODEL_NAMES[model]}
+            for level in LEVELS:
+                row[level] = r[level]["mAP"]
+                row[f"{level}_spread"] = r[level]["spread_seeds"] if model == "random" else r[level]["spread_folds"]
+            row["paper"] = PAPER_TABLE2[split][model]
+            rows.append(row)
+    return rows
+
+
+def table3(results: list[dict]) -> list[dict]:
+    rows = []
+    for r in results:
+        if r["model"] != "gcngrasp":
+            continue
+        row = next((x for x in rows if x["variant"] == r["variant"]), None)
+        if row is None:
+            row = {"variant": r["variant"], "nodes": r["graph"]["nodes"], "edges": r["graph"]["edges"]}
+            rows.append(row)
+        row[r["split"]] = r[r["split"]]["mAP"]
+        row[f"{r['split']}_spread"] = r[r["split"]]["spread_folds"]
+    for row in rows:
+        row["paper"] = PAPER_TABLE3.get(row["variant"])
+    return rows
+
+
+def _f(x) -> str:
+    return "-" if x is None or x != x else f"{x:.2f}"
+
+
+def markdown(results_doc: dict, label: str) -> str:
+    res = results_doc["results"]
+    out = [f"Results on {label}. Mean over folds (Random: over {len({s for r in res if r['model'] == 'random' for s in r['seeds']}) or 0} seeds), "
+           "± spread (std over folds; Random: over seeds). `*` marks the held-out metric. "
+           "Paper = the CoRL 2020 paper on the real TaskGrasp, for reference only.", ""]
+    t2 = table2(res)
+    for split in ("instance", "class", "task"):
+        rows = [r for r in t2 if r["setting"] == split]
+        if not rows:
+            continue
+        out += [f"**Table 2, {SPLIT_NAMES[split]}** (mAP %)", "",
+                "| model | instances | classes | tasks | paper (inst. / class / task) |", "|---|---|---|---|---|"]
+        for r in rows:
+            cells = []
+            for level in LEVELS:
+                mark = "*" if level == split else ""
+                cells.append(f"{mark}{_f(r[level])} ± {_f(r[level + '_spread'])}")
+            out.append(f"| {r['model']} | " + " | ".join(cells) + " | " + " / ".join(_f(x) for x in r["paper"]) + " |")
+        out.append("")
+    t3 = table3(res)
+    if t3:
+        out += ["**Table 3, knowledge-graph ablation** (GCNGrasp, held-out metric mAP %)", "",
+                "| graph | nodes | edges | held-out task | held-out class | held-out instance | paper (nodes, edges, task / class / instance) |",
+                "|---|---|---|---|---|---|---|"]
+        for r in t3:
+            p = r["paper"]
+            ptxt = f"{p[0]}, {p[1]}, {p[2]:.2f} / {p[3]:.2f} / {p[4]:.2f}" if p else "-"
+            cells = [f"{_f(r.get(s))} ± {_f(r.get(s + '_spread'))}" if s in r else "-" for s in ("task", "class", "instance")]
+            out.append(f"| {r['variant']} | {r['nodes']} | {r['edges']} | " + " | ".join(cells) + f" | {ptxt} |")
+        out.append("")
+    left = sorted({(r["split"], lvl, r[lvl]["left_out"]) for r in res for lvl in LEVELS if r[lvl]["left_out"]})
+    if left:
+        out.append("Categories without a positive, left out of the mean: " +
+                   "; ".join(f"{s} split, {lvl}: {n}" for s, lvl, n in left))
+    else:
+        out.append("No category lacked a positive (none left out of the means).")
+    return "\n".join(out) + "\n"
+
+
+def csv_text(rows: list[dict]) -> str:
+    buf = io.StringIO()
+    if rows:
+        keys = list(dict.fromkeys(k for r in rows for k in r))
+        w = csv.DictWriter(buf, fieldnames=keys)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: (json.dumps(v) if isinstance(v, (list, tuple)) else v) for k, v in r.items()})
+    return buf.getvalue()
+
+
+def bar_chart(results: list[dict], level: str, out: Path, split: str | None = None) -> Path | None:
+    """Per-task (or per-class) AP of GCNGrasp beside Random, one bar pair per category."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    dv = _default_variant(results)
+    split = split or ("task" if any(r["split"] == "task" for r in results) else results[0]["split"])
+    model = next((r for r in results if r["model"] == "gcngrasp" and r["variant"] == dv and r["split"] == split), None)
+    rand = next((r for r in results if r["model"] == "random" and r["split"] == split), None)
+    if model is None:
+        return None
+    cats = sorted(model["ap"][level], key=lambda k: -model["ap"][level][k])
+    fig, ax = plt.subplots(figsize=(max(8, 0.22 * len(cats)), 4), dpi=120)
+    x = range(len(cats))
+    ax.bar(x, [100 * model["ap"][level][c] for c in cats], color="#4477aa", label=f"GCNGrasp ({dv})")
+    if rand is not None:
+        ax.bar(x, [100 * rand["ap"][level].get(c, 0.0) for c in cats], color="#cc3311", label="Random", width=0.5)
+    ax.set_xticks(list(x), [c.split(".")[0] for c in cats], rotation=90, fontsize=7)
+    ax.set_ylabel("AP (%)")
+    ax.set_ylim(0, 100)
+    ax.set_title(f"AP per {level}, {SPLIT_NAMES[split]} (procedural TaskGrasp)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out)
+    plt.close(fig)
+    return out
+
+
+def write_report(study_dir: str | Path, out_md: str | Path | None = None) -> dict:
+    """Write results.md / table2.csv / table3.csv / tables.json / ap_per_task.png / ap_per_class.png."""
+    from grasp.experiments.study import aggregate
+
+    study_dir = Path(study_dir)
+    doc = aggregate(study_dir)
+    if not doc["results"]:
+        from kg.errors import TogError
+
+        raise TogError(f"{study_dir}: no finished runs (run `tog ablate -o {study_dir}` first)")
+    data = doc["results"][0]["data"]
+    label = "the embedded procedural TaskGrasp (synthetic; not the paper's data)" if "procedural" in data else f"the dataset at {data['root']}"
+    md = markdown(doc, label)
+    (Path(out_md) if out_md else study_dir / "results.md").write_text(md, encoding="utf-8")
+    (study_dir / "table2.csv").write_text(csv_text(table2(doc["results"])), encoding="utf-8")
+    (study_dir / "table3.csv").write_text(csv_text(table3(doc["results"])), encoding="utf-8")
+    (study_dir / "tables.json").write_text(json.dumps({"label": label, "table2": table2(doc["results"]),
+                                                       "table3": table3(doc["results"])}, indent=2), encoding="utf-8")
+    charts = [bar_chart(doc["results"], "task", study_dir / "ap_per_task.png"),
+              bar_chart(doc["results"], "class", study_dir / "ap_per_class.png")]
+    return {"markdown": md, "charts": [str(c) for c in charts if c]}

@@ -1,0 +1,113 @@
+"""A study: many runs (models x graph variants x held-out settings x folds), then pooled results.
+
+``tog ablate`` with no options runs :data:`DEFAULT` on the embedded dataset. Finished runs are
+never redone: a study that is killed and started again continues with the first unfinished run.
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+from grasp.experiments.config import RunConfig
+from grasp.experiments.metrics import LEVELS, summary
+from grasp.experiments.train import read_predictions, run, write_json
+
+RANDOM_SEEDS = 5  # the Random baseline is the mean over this many seeds (the paper)
+HELD_LEVEL = {"instance": "instance", "class": "class", "task": "task"}
+
+
+@dataclass(frozen=True)
+class StudyConfig:
+    models: tuple[str, ...] = ("gcngrasp", "sgn", "sgn-we", "random")
+    variants: tuple[str, ...] = ("tasks+wordnet", "tasks", "wordnet")  # the first is every model's graph
+    splits: tuple[str, ...] = ("task",)
+    folds: tuple[int, ...] = (0, 1, 2, 3)
+    run: RunConfig = field(default_factory=RunConfig)  # everything else of each run
+
+    def plan(self) -> list[RunConfig]:
+        runs = []
+        for split in self.splits:
+            for model in self.models:
+                variants = self.variants if model == "gcngrasp" else self.variants[:1]
+                seeds = range(RANDOM_SEEDS) if model == "random" else [self.run.seed]
+                for variant in variants:
+                    for fold in self.folds:
+                        for seed in seeds:
+                            runs.append(replace(self.run, model=model, variant=variant, split=split, fold=fold,
+                                                seed=seed).validate())
+        return runs
+
+    def to_json(self) -> dict:
+        d = asdict(self)
+        d["run"] = self.run.to_json()
+        return d
+
+
+DEFAULT = StudyConfig()
+
+
+def run_study(study: StudyConfig, out: str | Path, *, progress: bool = True) -> dict:
+    from tqdm import tqdm
+
+    from grasp.data import procedural
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    plan = study.plan()
+    write_json(out / "study.json", {"study": study.to_json(), "runs": [r.name for r in plan]})
+    data = procedural.ensure(study.run.data, progress=progress)
+    bar = tqdm(plan, desc="study", unit="run", disable=not progress)
+    for cfg in bar:
+        bar.set_postfix_str(cfg.name)
+        run(cfg, out / "runs" / cfg.name, progress=progress, data=data)
+    bar.close()
+    results = aggregate(out)
+    write_json(out / "results.json", results)
+    return results
+
+
+def aggregate(out: str | Path) -> dict:
+    """Pool each (model, variant, split) over folds; Random: mean over seeds. Mean and spread."""
+    out = Path(out)
+    groups: dict[tuple, dict[int, list]] = {}
+    meta: dict[tuple, dict] = {}
+    for mpath in sorted((out / "runs").glob("*/metrics.json")):
+        doc = json.loads(mpath.read_text())
+        c = RunConfig.from_json(doc["config"])
+        key = (c.model, c.variant, c.split)
+        groups.setdefault(key, {}).setdefault(c.seed, []).append((c.fold, mpath.parent / "predictions.tsv", doc))
+        meta.setdefault(key, {"graph": {k: doc["graph"][k] for k in ("variant", "nodes", "edges", "digest")},
+                              "heldout_edges": doc["graph"]["heldout_edges"], "data": doc["data"],
+                              "git_commit": doc["code"]["git_commit"]})
+    rows = []
+    for (model, variant, split), by_seed in sorted(groups.items()):
+        pooled, per_fold = [], []
+        folds_seen = set()
+        for seed, runs in sorted(by_seed.items()):
+            preds = [r for _, p, _ in runs for r in read_predictions(p)]
+            pooled.append(summary(preds))
+            per_fold += [d["metrics"] for _, _, d in runs]
+            folds_seen |= {f for f, _, _ in runs}
+        entry = {"model": model, "variant": variant, "split": split, "folds": sorted(folds_seen),
+                 "seeds": sorted(by_seed), **meta[(model, variant, split)]}
+        for level in LEVELS:
+            vals = [s["mAP"][level]["mAP"] for s in pooled]
+            fold_vals = [m[level]["mAP"] for m in per_fold]
+            entry[level] = {
+                "mAP": float(np.mean(vals)),
+                "spread_seeds": float(np.std(vals)) if len(vals) > 1 else 0.0,
+                "spread_folds": float(np.std(fold_vals)) if len(fold_vals) > 1 else 0.0,
+                "left_out": pooled[0]["mAP"][level]["left_out"],
+                "categories": pooled[0]["mAP"][level]["categories"],
+            }
+        entry["ap"] = {level: _mean_ap([s["ap"][level] for s in pooled]) for level in LEVELS}
+        rows.append(entry)
+    return {"results": rows}
+
+
+def _mean_ap(per_seed: list[dict]) -> dict:
+    keys = sorted(set().union(*per_seed))
+    return {k: float(np.mean([d[k] for d in per_seed if k in d])) for k in keys}

@@ -1,0 +1,317 @@
+"""One training run: build the graph and model, train with checkpoints, evaluate on the test fold.
+
+Run folder::
+
+    config.json        the RunConfig (a folder holds one run; a different config is refused)
+    checkpoint.pt      model + optimiser + epoch, written atomically after every epoch
+    predictions.tsv    test predictions: obj, grasp, task, synset, label, score
+    metrics.json       per-run mAPs and the record of every input (data, graph, code, libraries)
+
+A run killed at any point restarts from its last checkpoint and ends with the same model as an
+uninterrupted run (all randomness is seeded per epoch and per sample). Checkpoints are loaded
+with ``torch.load(weights_only=True)``: they are never unpickled as arbitrary objects.
+"""
+from __future__ import annotations
+
+import json
+import os
+import platform
+import subprocess
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from grasp.data.taskgrasp import Sample, TaskGraspData
+from grasp.experiments import distributed
+from grasp.experiments.config import RunConfig
+from grasp.experiments.metrics import summary
+from grasp.experiments.samples import GraspItem, Inputs, epoch_order, group_items, sample_seed
+from kg.errors import TogError
+
+
+class RunError(TogError):
+    pass
+
+
+def write_json(path: Path, doc) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(json.dumps(doc, indent=2, default=str), encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def save_checkpoint(path: Path, state: dict) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    torch.save(state, tmp)
+    os.replace(tmp, path)
+
+
+def load_checkpoint(path: Path) -> dict:
+    try:
+        return torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as exc:  # a foreign or corrupt file
+        raise RunError(f"{path}: not a readable tog checkpoint ({type(exc).__name__}: {str(exc).splitlines()[0]})") from None
+
+
+def git_commit() -> str | None:
+    try:
+        r = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, timeout=5,
+                           cwd=Path(__file__).resolve().parents[2])
+        return r.stdout.strip() or None
+    except (OSError, subprocess.SubprocessError):
+        return None
+
+
+def versions() -> dict:
+    import importlib.metadata as md
+
+    out = {"python": platform.python_version()}
+    for pkg in ("torch", "numpy", "scikit-learn", "networkx", "rdflib", "open3d-cpu", "open3d"):
+        try:
+            out[pkg] = md.version(pkg)
+        except md.PackageNotFoundError:
+            pass
+    return out
+
+
+def dataset_identity(data: TaskGraspData) -> dict:
+    import hashlib
+
+    h = hashlib.sha256()
+    for name in ("task1_results.txt", "task2_results.txt"):
+        h.update((data.root / name).read_bytes())
+    side = data.root.parent / "synthetic" / "dataset.json"
+    doc = {"root": str(data.root), "labels_sha256": h.hexdigest()[:16], "objects": len(data.synsets)}
+    if side.is_file():
+        doc["procedural"] = json.loads(side.read_text())
+    return doc
+
+
+# ---------------------------------------------------------------- graph
+
+def heldout_categories(fold: dict[str, list[Sample]], cfg: RunConfig, data: TaskGraspData) -> set[str]:
+    from grasp.data.splits import category
+
+    return {category(s, cfg.split, data) for s in fold["test"]}
+
+
+def build_graph(cfg: RunConfig, data: TaskGraspData, fold: dict[str, list[Sample]]):
+    """The adjacency the model sees; with ``heldout_edges="train"`` the Used-For edges of the
+    held-out classes (class split) or tasks (task split) are removed first."""
+    import kg
+    from kg.backends.networkx_backend import NetworkxBackend
+    from kg.graph import KnowledgeGraph
+
+    g = kg.open(cfg.kg)
+    if "instances" in cfg.variant:
+        g = g.with_instances(data.root)
+    view = g.view(cfg.variant, cfg.min_score)
+    removed = 0
+    if cfg.heldout_edges == "train" and cfg.split in ("class", "task"):
+        held = heldout_categories(fold, cfg, data)
+        view = view.copy()
+        for key, e in list(view.edges.items()):
+            if e.relation == "used_for" and ((cfg.split == "class" and e.head in held) or
+                                             (cfg.split == "task" and e.tail in held)):
+                del view.edges[key]
+                removed += 1
+    mem = KnowledgeGraph(NetworkxBackend())
+    mem.replace(view)
+    return mem.adjacency(cfg.variant, cfg.min_score), removed
+
+
+def missing_from_graph(adj, data: TaskGraspData, samples: list[Sample]) -> list[str]:
+    names = set(adj.names)
+    need = {data.synsets[s.obj] for s in samples} | {s.task for s in samples}
+    return sorted(need - names)
+
+
+# ---------------------------------------------------------------- model
+
+def build(cfg: RunConfig, adj, seed: int):
+    from grasp.model import build_model, preset, text_embeddings
+
+    mcfg = preset(cfg.preset)
+    if cfg.lr is not None:
+        mcfg = mcfg.with_(lr=cfg.lr)
+    torch.manual_seed(seed)
+    emb = text_embeddings(adj) if cfg.model in ("gcngrasp", "sgn-we") else None
+    return build_model(cfg.model, mcfg, adj, emb, seed=seed), mcfg
+
+
+# ---------------------------------------------------------------- the run
+
+def run(cfg: RunConfig, out: str | Path, *, progress: bool = True, data: TaskGraspData | None = None) -> dict:
+    """Train (or resume) and evaluate one run; returns its metrics document."""
+    from tqdm import tqdm
+
+    from grasp.data import procedural, splits
+
+    cfg.validate()
+    out = Path(out)
+    world = distributed.init()
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        cfg_path = out / "config.json"
+        if cfg_path.is_file():
+            old = RunConfig.from_json(json.loads(cfg_path.read_text()))
+            if old != cfg:
+                raise RunError(f"{out} holds a different run ({old.name}); use another folder")
+        elif world.main:
+            write_json(cfg_path, cfg.to_json())
+        if (out / "metrics.json").is_file():
+            return json.loads((out / "metrics.json").read_text())
+
+        data = data or procedural.ensure(cfg.data, progress=progress and world.main)
+        try:
+            folds = splits.read_splits(data, cfg.split, cfg.stage1_negatives)
+        except TogError:
+            folds = splits.make_splits(data, cfg.split, 4, seed=0, stage1_negatives=cfg.stage1_negatives)
+        fold = folds[cfg.fold]
+        adj, removed = build_graph(cfg, data, fold)
+        gone = missing_from_graph(adj, data, fold["train"] + fold["test"])
+        if gone:
+            raise RunError(f"graph variant {cfg.variant!r} lacks {', '.join(gone[:5])} (needed by the data); "
+                           "add them with `tog kg add-class` / `add-task`")
+        model, mcfg = build(cfg, adj, cfg.seed)
+        model.to(world.device)
+        inputs = Inputs(data, model, mcfg.encoder.num_points)
+        train = fold["train"]
+        t0 = time.time()
+        epochs_done = 0
+        if cfg.model != "random" and cfg.epochs > 0:
+            epochs_done = _train(cfg, model, inputs, train, out, world, progress)
+        train_s = time.time() - t0
+        if not world.main:
+            return {}
+        rows = evaluate(cfg, model, inputs, fold["test"], progress)
+        _write_predictions(out / "predictions.tsv", rows)
+        doc = {
+            "run": cfg.name, "config": cfg.to_json(),
+            "metrics": summary(rows)["mAP"],
+            "train": {"samples_available": len(train), "epochs": epochs_done, "seconds": round(train_s, 1),
+                      "device": str(world.device), "processes": world.size},
+            "test": {"samples": len(rows), "positives": int(sum(r["label"] for r in rows))},
+            "graph": {"variant": adj.variant, "nodes": adj.num_nodes, "edges": adj.num_edges, "digest": adj.digest,
+                      "heldout_edges": cfg.heldout_edges, "used_for_edges_removed": removed, "kg": cfg.kg},
+            "data": dataset_identity(data),
+            "model_config": _jsonable(mcfg),
+            "code": {"git_commit": git_commit()}, "versions": versions(),
+        }
+        write_json(out / "metrics.json", doc)
+        return doc
+    finally:
+        distributed.finish(world)
+
+
+def _jsonable(obj):
+    from dataclasses import asdict, is_dataclass
+
+    return asdict(obj) if is_dataclass(obj) else obj
+
+
+def _train(cfg: RunConfig, model, inputs: Inputs, train_samples: list[Sample], out: Path, world, progress: bool) -> int:
+    from tqdm import tqdm
+
+    train = group_items(train_samples)
+    ckpt = out / "checkpoint.pt"
+    trainable = model
+    if world.size > 1:
+        distributed.convert_batchnorm(model)
+        trainable = torch.nn.parallel.DistributedDataParallel(_Grouped(model), broadcast_buffers=False)
+    opt = model.optimizer()
+    if cfg.optimizer == "sgd":
+        opt = torch.optim.SGD([p for p in model.parameters() if p.requires_grad], lr=opt.param_groups[0]["lr"],
+                              momentum=0.9)
+    start = 0
+    if ckpt.is_file():
+        state = load_checkpoint(ckpt)
+        if state.get("config") != cfg.to_json():
+            raise RunError(f"{ckpt} belongs to another run configuration")
+        model.load_state_dict(state["model"])
+        opt.load_state_dict(state["optimizer"])
+        start = int(state["epoch"])
+    B = cfg.batch_size
+    if B % world.size:
+        raise RunError(f"batch size {B} must be divisible by the {world.size} processes")
+    per = B // world.size
+    for epoch in range(start, cfg.epochs):
+        model.train()
+        order = epoch_order(len(train), cfg.seed, epoch, cfg.train_samples)
+        n_batches = len(order) // B  # drop the last partial batch: every process gets `per` samples
+        bar = tqdm(range(n_batches), desc=f"{cfg.name} epoch {epoch + 1}/{cfg.epochs}", unit="batch",
+                   disable=not (progress and world.main), leave=False)
+        total = 0.0
+        for b in bar:
+            global_idx = order[b * B:(b + 1) * B]
+            idx = global_idx[world.rank * per:(world.rank + 1) * per]
+            items = [train[i] for i in idx]
+            seeds = [sample_seed(cfg.seed, epoch + 1, int(i)) for i in idx]
+            pts, grp, t, c, y = (x.to(world.device) for x in inputs.batch(items, seeds, augment=True))
+            n_pairs = sum(len(train[i].tasks) for i in global_idx)  # of the whole global batch
+            opt.zero_grad(set_to_none=True)
+            logits = trainable(pts, grp, t, c) if world.size > 1 else model.forward_grouped(pts, grp, t, c)
+            # mean over the pairs of the global batch; DDP averages over processes, hence * size
+            loss = torch.nn.functional.binary_cross_entropy_with_logits(logits, y, reduction="sum") * (world.size / n_pairs)
+            loss.backward()
+            opt.step()
+            total += loss.item()
+            bar.set_postfix(loss=f"{total / (b + 1):.3f}")
+        bar.close()
+        if world.main:
+            save_checkpoint(ckpt, {"model": model.state_dict(), "optimizer": opt.state_dict(),
+                                   "epoch": epoch + 1, "config": cfg.to_json()})
+        if world.size > 1:
+            torch.distributed.barrier()
+    return cfg.epochs
+
+
+class _Grouped(torch.nn.Module):
+    """DDP calls ``forward``; this routes it to the model's grouped forward."""
+
+    def __init__(self, model):
+        super().__init__()
+        self.model = model
+
+    def forward(self, points, group, task_idx, class_idx):
+        return self.model.forward_grouped(points, group, task_idx, class_idx)
+
+
+@torch.inference_mode()
+def evaluate(cfg: RunConfig, model, inputs: Inputs, test: list[Sample], progress: bool = True) -> list[dict]:
+    """Scores of every test sample (random baseline: one row set per seed, averaged in the study)."""
+    from tqdm import tqdm
+
+    model.eval()
+    items = group_items(test)
+    dev = next((p.device for p in model.parameters()), torch.device("cpu"))
+    rows = []
+    step = 32
+    for i in tqdm(range(0, len(items), step), desc=f"{cfg.name} eval", unit="batch", disable=not progress, leave=False):
+        chunk = items[i:i + step]
+        pts, grp, t, c, _ = inputs.batch(chunk, [cfg.eval_points_seed] * len(chunk), augment=False)
+        score = torch.sigmoid(model.forward_grouped(pts.to(dev), grp.to(dev), t.to(dev), c.to(dev))).float().cpu().numpy()
+        k = 0
+        for it in chunk:
+            for task, label in zip(it.tasks, it.labels):
+                rows.append({"obj": it.obj, "grasp": it.grasp_id, "task": task, "synset": inputs.data.synsets[it.obj],
+                             "label": int(label), "score": float(score[k])})
+                k += 1
+    return rows
+
+
+def _write_predictions(path: Path, rows: list[dict]) -> None:
+    lines = ["obj\tgrasp\ttask\tsynset\tlabel\tscore"]
+    lines += [f"{r['obj']}\t{r['grasp']}\t{r['task']}\t{r['synset']}\t{r['label']}\t{r['score']:.6f}" for r in rows]
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def read_predictions(path: Path) -> list[dict]:
+    rows = []
+    for line in path.read_text(encoding="utf-8").splitlines()[1:]:
+        o, g, t, syn, lab, sc = line.split("\t")
+        rows.append({"obj": o, "grasp": int(g), "task": t, "synset": syn, "label": int(lab), "score": float(sc)})
+    return rows

@@ -1,0 +1,174 @@
+"""What every grasp model shares: node lookup by name, ``score`` on candidate grasps, the loss.
+
+All models (GCNGrasp, SGN, SGN + word embedding, Random) take the same tensors::
+
+    logits = model(points, task_idx, class_idx)
+    #   points:    (B, N, 4)  encoded inputs (see inputs.encode / inputs.augment)
+    #   task_idx:  (B,) int64 node index of the task in the graph (Adjacency.index)
+    #   class_idx: (B,) int64 node index of the object class
+    #   logits:    (B,) float, P(suitable) = sigmoid(logits)
+    loss = model.loss(logits, labels)   # binary cross entropy, labels (B,) in {0, 1}
+
+so a trainer never branches on the model kind.  The graph's identity (variant, digest, node
+names) is saved in the state dict; loading a checkpoint into a model of another graph raises
+:class:`GraphMismatchError`.
+"""
+from __future__ import annotations
+
+import difflib
+
+import numpy as np
+import torch
+import torch.nn as nn
+import torch.nn.functional as F
+
+from .config import GCNGraspConfig
+from .errors import GraphMismatchError, InputError, UnknownNodeError
+from .inputs import encode
+
+_KINDS = {"task": "task", "class": "object class"}
+
+
+class GraspModel(nn.Module):
+    """Base class. Subclasses implement ``forward(points, task_idx, class_idx) -> logits``."""
+
+    kind = "base"
+
+    def __init__(self, cfg: GCNGraspConfig, adjacency):
+        super().__init__()
+        self.cfg = cfg
+        self.graph_variant = adjacency.variant
+        self.graph_digest = adjacency.digest
+        self.node_names = tuple(adjacency.names)
+        self._adjacency = adjacency
+
+    # ---- graph identity in checkpoints --------------------------------------------------------
+    def get_extra_state(self):
+        return {"variant": self.graph_variant, "digest": self.graph_digest, "kind": self.kind}
+
+    def set_extra_state(self, state) -> None:
+        if state.get("digest") != self.graph_digest:
+            raise GraphMismatchError(
+                f"checkpoint was trained on graph {state.get('variant')!r} "
+                f"(digest {str(state.get('digest'))[:12]}), this model uses {self.graph_variant!r} "
+                f"(digest {self.graph_digest[:12]})")
+        if state.get("kind", self.kind) != self.kind:
+            raise GraphMismatchError(f"checkpoint holds a {state.get('kind')} model, not {self.kind}")
+
+    # ---- names -> node indices ------------------------------------------------------------------
+    def resolve(self, name: str, node_type: str) -> int:
+        """Node index of a task / object class given by node name (``mug.n.04``) or unique label."""
+        adj = self._adjacency
+        allowed = adj.nodes_of_type(node_type)
+        if name in set(allowed):
+            return adj.index(name)
+        by_label = [n for n in allowed if adj.labels[adj.index(n)].lower() == str(name).lower()]
+        if len(by_label) == 1:
+            return adj.index(by_label[0])
+        hint = difflib.get_close_matches(str(name), allowed, n=3, cutoff=0.5)
+        if len(by_label) > 1:
+            hint = by_label
+        raise UnknownNodeError(str(name), hint, kind=f"{_KINDS[node_type]} in graph {adj.variant!r}")
+
+    def node_indices(self, tasks, classes) -> tuple[torch.Tensor, torch.Tensor]:
+        """(B,) int64 task and class indices from lists of names (a single str is broadcast)."""
+        if isinstance(tasks, str):
+            tasks = [tasks]
+        if isinstance(classes, str):
+            classes = [classes]
+        t = [self.resolve(x, "task") for x in tasks]
+        c = [self.resolve(x, "class") for x in classes]
+        if len(t) != len(c):
+            if len(t) == 1:
+                t = t * len(c)
+            elif len(c) == 1:
+                c = c * len(t)
+            else:
+                raise InputError(f"{len(t)} tasks but {len(c)} object classes")
+        return torch.tensor(t, dtype=torch.long), torch.tensor(c, dtype=torch.long)
+
+    def check_inputs(self, points: torch.Tensor, task_idx: torch.Tensor, class_idx: torch.Tensor) -> None:
+        if points.dim() != 3 or points.shape[-1] != 4:
+            raise InputError(f"points must be (B, N, 4), got {tuple(points.shape)}")
+        B, V = points.shape[0], len(self.node_names)
+        for n, t in (("task_idx", task_idx), ("class_idx", class_idx)):
+            if t.shape != (B,):
+                raise InputError(f"{n} must have shape ({B},), got {tuple(t.shape)}")
+            if t.dtype != torch.long or (t < 0).any() or (t >= V).any():
+                raise InputError(f"{n} must hold int64 node indices in [0, {V})")
+
+    # ---- shape once, many tasks ----------------------------------------------------------------
+    def judge(self, shape: torch.Tensor, task_idx: torch.Tensor, class_idx: torch.Tensor) -> torch.Tensor:
+        """Logits from shape embeddings: ``(B, D), (B,), (B,) -> (B,)`` (the part after the encoder)."""
+        raise NotImplementedError
+
+    def forward(self, points: torch.Tensor, task_idx: torch.Tensor, class_idx: torch.Tensor) -> torch.Tensor:
+        """Shapes: points (B, N, 4), task_idx (B,), class_idx (B,) -> logits (B,)."""
+        self.check_inputs(points, task_idx, class_idx)
+        return self.judge(self.encoder(points), task_idx, class_idx)
+
+    def forward_grouped(self, points: torch.Tensor, group: torch.Tensor, task_idx: torch.Tensor,
+                        class_idx: torch.Tensor) -> torch.Tensor:
+        """Encode each grasp once and judge it for several tasks.
+
+        The shape embedding depends on the cloud and the grasp only, not on the task, so a grasp
+        labelled for T tasks needs one encoder pass instead of T.
+
+        Shapes:
+            points: (G, N, 4) one input per grasp; group: (B,) int64 grasp of each pair;
+            task_idx, class_idx: (B,) -> logits (B,)
+        """
+        if group.dim() != 1 or group.dtype != torch.long or (group < 0).any() or (group >= points.shape[0]).any():
+            raise InputError(f"group must be (B,) int64 indices into the {points.shape[0]} grasps")
+        self.check_inputs(points[:1].expand(group.shape[0], -1, -1), task_idx, class_idx)
+        shape = self.encoder(points)  # (G, D)
+        return self.judge(shape[group], task_idx, class_idx)  # (B,)
+
+    # ---- training ------------------------------------------------------------------------------
+    @staticmethod
+    def loss(logits: torch.Tensor, labels: torch.Tensor) -> torch.Tensor:
+        """Binary cross entropy on logits (= sigmoid + BCE, stable). (B,), (B,) -> scalar."""
+        return F.binary_cross_entropy_with_logits(logits, labels.to(logits.dtype))
+
+    def optimizer(self) -> torch.optim.Optimizer | None:
+        """Adam over the trainable parameters (None for models without any, e.g. Random)."""
+        params = [p for p in self.parameters() if p.requires_grad]
+        if not params:
+            return None
+        return torch.optim.Adam(params, lr=self.cfg.lr, weight_decay=self.cfg.weight_decay)
+
+    # ---- inference -----------------------------------------------------------------------------
+    @property
+    def device(self) -> torch.device:
+        for t in (*self.parameters(), *self.buffers()):
+            return t.device
+        return torch.device("cpu")
+
+    def score(self, cloud, grasps, task: str, object_class: str, *, batch_size: int = 25,
+              seed: int | torch.Generator | None = 0) -> np.ndarray:
+        """P(grasp suits task) for M candidate grasps of one object.
+
+        Args:
+            cloud: (N, 3+) object cloud, metres, object frame (extra columns such as RGB ignored).
+            grasps: (M, 4, 4) candidate poses in the same frame (or one (4, 4)).
+            task: task node name or label (``pour``); object_class: class node name or label.
+            batch_size: grasps per forward pass (inference memory ~25 MB per grasp at the paper size).
+            seed: seed of the cloud resampling (shared by all M grasps).
+        Returns:
+            (M,) float32 array in [0, 1].
+        """
+        dev = self.device
+        t, c = (x.to(dev) for x in self.node_indices(task, object_class))
+        enc = encode(cloud, grasps, self.cfg.encoder.num_points, seed)
+        was_training = self.training
+        self.eval()
+        try:
+            out = []
+            with torch.inference_mode():
+                for i in range(0, enc.points.shape[0], batch_size):
+                    p = enc.points[i:i + batch_size].to(dev)  # (b, n+7, 4)
+                    b = p.shape[0]
+                    out.append(torch.sigmoid(self(p, t.expand(b), c.expand(b))))
+        finally:
+            self.train(was_training)
+        return torch.cat(out).float().cpu().numpy()

@@ -1,0 +1,102 @@
+"""Configuration dataclasses for GCNGrasp and its baselines.
+
+Three presets: ``paper()`` (the sizes of the CoRL 2020 paper, about 8 GFLOP per grasp),
+``cpu()`` (a model small enough to train on a 2-core laptop) and ``tiny()`` (unit tests).
+Every field carries a comment; sizes are counts of points / channels unless said otherwise.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+
+@dataclass(frozen=True)
+class SAConfig:
+    """One multi-scale-grouping set-abstraction level of PointNet++."""
+
+    npoint: int | None  # centroids picked by farthest point sampling; None = global level (one group of all points)
+    radii: tuple[float, ...] = ()  # ball radius per scale (unit-sphere units); empty for the global level
+    nsample: tuple[int, ...] = ()  # neighbours kept per centroid per scale; empty for the global level
+    mlps: tuple[tuple[int, ...], ...] = ((),)  # output widths of the three shared FC layers, one tuple per scale
+
+    def __post_init__(self) -> None:
+        if self.npoint is not None and not (len(self.radii) == len(self.nsample) == len(self.mlps)):
+            raise ValueError("SAConfig: radii, nsample and mlps need one entry per scale")
+
+    @property
+    def out_channels(self) -> int:
+        return sum(m[-1] for m in self.mlps)
+
+
+@dataclass(frozen=True)
+class EncoderConfig:
+    """PointNet++ (MSG) shape-and-grasp encoder: (B, N, 4) points -> (B, out_dim) embedding."""
+
+    num_points: int = 4096  # object points after resampling; the 7 gripper control points come on top
+    sa1: SAConfig = SAConfig(512, (0.1, 0.2, 0.4), (16, 32, 128), ((32, 32, 64), (64, 64, 128), (64, 96, 128)))
+    sa2: SAConfig = SAConfig(128, (0.2, 0.4, 0.8), (32, 64, 128), ((64, 64, 128), (128, 128, 256), (128, 128, 256)))
+    sa3: SAConfig = SAConfig(None, mlps=((256, 512, 1024),))  # global level over the sa2 centroids
+    fc: tuple[int, ...] = (1024, 512)  # hidden FC widths after the global feature; a last FC maps to out_dim
+    in_features: int = 1  # per-point features besides xyz: the 0/1 gripper indicator
+    bn_momentum: float = 0.1  # BatchNorm momentum in every shared FC / FC layer
+    dropout: float = 0.0  # dropout before the last FC of the head (0 = none, as in the paper)
+
+
+@dataclass(frozen=True)
+class GCNGraspConfig:
+    """The whole model: encoder -> grasp node -> L-layer GCN over the knowledge graph -> evaluator."""
+
+    encoder: EncoderConfig = field(default_factory=EncoderConfig)
+    gcn_hidden: int = 128  # K: width of every GCN layer and of the evaluator
+    gcn_layers: int = 6  # L: number of graph-convolution layers
+    gcn_bias: bool = True  # add a bias after propagation, ReLU(Â H W + b) (the release's GCNConv default)
+    gcn_sparse: bool = True  # propagate with a sparse Â (True) or a dense (V+1)x(V+1) one (False)
+    edge_weight: str = "binary"  # "binary": A_ij = 1 per edge (paper); "score": A_ij = edge_score (generated edges)
+    evaluator_layers: int = 3  # FC layers of the evaluator: K -> K ... -> 1, then a sigmoid
+    sgn_embed_dim: int = 300  # width of the learned task / class embeddings of the SGN baseline
+    finetune_embeddings: bool = False  # train the node text embeddings (False: frozen, as in the paper)
+    lr: float = 1e-4  # Adam learning rate suggested to the trainer
+    weight_decay: float = 0.0  # Adam weight decay suggested to the trainer
+
+    @staticmethod
+    def paper() -> "GCNGraspConfig":
+        """The paper's sizes (Section 4, Implementation Details)."""
+        return GCNGraspConfig()
+
+    @staticmethod
+    def cpu() -> "GCNGraspConfig":
+        """About 20x fewer encoder FLOPs than the paper: trainable on a 2-core CPU."""
+        enc = EncoderConfig(
+            num_points=1024,
+            sa1=SAConfig(256, (0.1, 0.2, 0.4), (8, 16, 32), ((16, 16, 32), (32, 32, 64), (32, 48, 64))),
+            sa2=SAConfig(64, (0.2, 0.4, 0.8), (16, 32, 64), ((32, 32, 64), (64, 64, 128), (64, 64, 128))),
+            sa3=SAConfig(None, mlps=((128, 256, 512),)),
+            fc=(512, 256),
+        )
+        return GCNGraspConfig(encoder=enc, gcn_hidden=128, gcn_layers=6, lr=1e-3)
+
+    @staticmethod
+    def tiny() -> "GCNGraspConfig":
+        """Unit-test size: a few MFLOP per grasp."""
+        enc = EncoderConfig(
+            num_points=128,
+            sa1=SAConfig(32, (0.2, 0.4), (8, 16), ((8, 8, 16), (8, 8, 16))),
+            sa2=SAConfig(8, (0.4, 0.8), (8, 16), ((16, 16, 32), (16, 16, 32))),
+            sa3=SAConfig(None, mlps=((32, 32, 64),)),
+            fc=(64, 32),
+        )
+        return GCNGraspConfig(encoder=enc, gcn_hidden=16, gcn_layers=3, sgn_embed_dim=8, lr=1e-3)
+
+    def with_(self, **changes) -> "GCNGraspConfig":
+        """A copy with some fields changed (``cfg.with_(gcn_layers=2)``)."""
+        return replace(self, **changes)
+
+
+PRESETS = {"paper": GCNGraspConfig.paper, "cpu": GCNGraspConfig.cpu, "tiny": GCNGraspConfig.tiny}
+
+
+def preset(name: str) -> GCNGraspConfig:
+    from .errors import ConfigError
+
+    if name not in PRESETS:
+        raise ConfigError(f"unknown model preset {name!r}; choose one of: {', '.join(PRESETS)}")
+    return PRESETS[name]()

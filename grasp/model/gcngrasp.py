@@ -1,0 +1,65 @@
+"""GCNGrasp (Murali et al., CoRL 2020): PointNet++ shape-and-grasp encoder -> grasp node in the
+knowledge graph -> L-layer GCN -> evaluator on the grasp node.
+
+    g   = PointNet2(points)                                  (B, D)   shape embedding
+    Z   = GCN([E | ind], g, task, class)                     (B, K)   grasp node after L layers
+    p   = sigmoid(MLP_K->K->..->1(Z))                        (B,)
+"""
+from __future__ import annotations
+
+import torch
+import torch.nn as nn
+
+from .base import GraspModel
+from .config import GCNGraspConfig
+from .embeddings import NodeTable
+from .errors import ConfigError
+from .gcn import KnowledgeGCN, adjacency_matrix
+from .pointnet2 import PointNet2Encoder
+
+
+def evaluator(in_dim: int, hidden: int, layers: int) -> nn.Sequential:
+    """``layers`` FC layers in_dim -> hidden -> ... -> 1 with ReLU between (logits out)."""
+    if layers < 1:
+        raise ConfigError("evaluator_layers must be >= 1")
+    mods, c = [], in_dim
+    for _ in range(layers - 1):
+        mods += [nn.Linear(c, hidden), nn.ReLU(inplace=True)]
+        c = hidden
+    mods.append(nn.Linear(c, 1))
+    return nn.Sequential(*mods)
+
+
+class GCNGrasp(GraspModel):
+    """The full model.
+
+    Args:
+        cfg: sizes (``GCNGraspConfig.paper()`` / ``.cpu()``).
+        adjacency: the ``kg.adjacency.Adjacency`` of the graph variant (any variant plugs in).
+        node_embeddings: (V, D) text embeddings of the nodes in ``adjacency`` order
+            (``embeddings.text_embeddings(adjacency)`` or ``load_word_vectors``). D sets the
+            encoder's output width, as in the paper (the grasp node shares the input matrix).
+
+    Shapes:
+        points: (B, N, 4), task_idx: (B,), class_idx: (B,) -> logits (B,)
+    """
+
+    kind = "gcngrasp"
+
+    def __init__(self, cfg: GCNGraspConfig, adjacency, node_embeddings: torch.Tensor):
+        super().__init__(cfg, adjacency)
+        node_embeddings = torch.as_tensor(node_embeddings, dtype=torch.float32)
+        if node_embeddings.shape[0] != adjacency.num_nodes:
+            raise ConfigError(f"{node_embeddings.shape[0]} node embeddings for a graph of "
+                              f"{adjacency.num_nodes} nodes")
+        D = node_embeddings.shape[1]
+        self.nodes = NodeTable(node_embeddings, trainable=cfg.finetune_embeddings)
+        self.encoder = PointNet2Encoder(cfg.encoder, D)
+        self.gcn = KnowledgeGCN(adjacency_matrix(adjacency, cfg.edge_weight), D + 1, cfg.gcn_hidden,
+                                cfg.gcn_layers, bias=cfg.gcn_bias, sparse=cfg.gcn_sparse)
+        self.evaluator = evaluator(cfg.gcn_hidden, cfg.gcn_hidden, cfg.evaluator_layers)
+
+    def judge(self, g: torch.Tensor, task_idx: torch.Tensor, class_idx: torch.Tensor) -> torch.Tensor:
+        """g: (B, D) shape embedding -> grasp node input; -> (B,) logits."""
+        z = self.gcn(self.nodes(), g, task_idx, class_idx)  # (B, K) grasp node after L layers
+        return self.evaluator(z).squeeze(-1)  # (B,) logits

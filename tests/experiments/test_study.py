@@ -1,0 +1,76 @@
+"""Studies: the run grid, resume without redoing finished runs, the paper's table layouts."""
+from __future__ import annotations
+
+import csv
+import json
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from grasp.experiments.config import RunConfig
+from grasp.experiments.report import write_report
+from grasp.experiments.study import RANDOM_SEEDS, StudyConfig, run_study
+from tests.data.conftest import write_miniature
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="module")
+def mini(tmp_path_factory) -> Path:
+    return write_miniature(tmp_path_factory.mktemp("study") / "release")
+
+
+def small(mini, **kw) -> StudyConfig:
+    run = RunConfig(preset="tiny", epochs=1, batch_size=8, train_samples=16, data=str(mini))
+    base = dict(models=("gcngrasp", "sgn", "random"), variants=("tasks+wordnet", "wordnet"), splits=("instance",),
+                folds=(0, 1, 2, 3), run=run)
+    base.update(kw)
+    return StudyConfig(**base)
+
+
+def test_plan_is_the_grid():
+    plan = StudyConfig(splits=("task", "class")).plan()
+    per_split = 3 * 4 + 1 * 4 + 1 * 4 + RANDOM_SEEDS * 4  # gcngrasp x 3 variants, sgn, sgn-we, random x 5 seeds
+    assert len(plan) == 2 * per_split and len({r.name for r in plan}) == len(plan)
+
+
+def test_study_tables_and_charts(mini, tmp_path):
+    out = tmp_path / "study"
+    run_study(small(mini), out, progress=False)
+    rep = write_report(out)
+    md = rep["markdown"]
+    assert "Table 2, held-out instance" in md and "Table 3, knowledge-graph ablation" in md
+    assert "| GCNGrasp | *" in md  # the held-out metric is marked
+    assert "| wordnet | 155 | 106 |" in md and "| tasks+wordnet | 155 | 799 |" in md
+    rows = list(csv.DictReader((out / "table2.csv").open()))
+    assert {r["model"] for r in rows} == {"Random", "SGN", "GCNGrasp"}
+    assert (out / "ap_per_class.png").stat().st_size > 1000 and (out / "tables.json").is_file()
+    res = json.loads((out / "results.json").read_text())["results"]
+    rnd = next(r for r in res if r["model"] == "random")
+    assert rnd["seeds"] == list(range(RANDOM_SEEDS)) and rnd["folds"] == [0, 1, 2, 3]
+    assert all(len(r["graph"]["digest"]) == 64 and r["heldout_edges"] == "all" for r in res)
+
+
+def test_killed_study_resumes_without_redoing_finished_runs(mini, tmp_path):
+    out = tmp_path / "study"
+    cmd = [sys.executable, "-m", "cli.main", "ablate", "--models", "gcngrasp,random", "--variants", "tasks+wordnet",
+           "--splits", "instance", "--folds", "0-3", "--preset", "tiny", "--epochs", "1", "--batch-size", "8",
+           "--train-samples", "16", "--data", str(mini), "--quiet", "-o", str(out)]
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 300
+    while time.time() < deadline and len(list(out.glob("runs/*/metrics.json"))) < 2:
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    done = {p: p.stat().st_mtime_ns for p in out.glob("runs/*/metrics.json")}
+    assert 2 <= len(done) < 4 + 4 * RANDOM_SEEDS
+    r = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert "Table 2, held-out instance" in r.stdout
+    assert len(list(out.glob("runs/*/metrics.json"))) == 4 + 4 * RANDOM_SEEDS
+    assert all(p.stat().st_mtime_ns == m for p, m in done.items())  # finished runs were not redone
+    assert not list(out.glob("runs/*/.*.tmp"))  # no half-written file left behind
