@@ -2,7 +2,9 @@
 
     python bench/bench_sampler.py [--object mug] [--repeats 5] [-o result.json]
 
-Prints the median total time and the share of each stage (normals, frames, collision, antipodal).
+Prints the median wall time, the median process CPU time (``time.process_time``: the machine may
+be shared, so wall time alone overstates the cost when other jobs load it), the load average, and
+the share of each stage (``grasp.sampler.STAGES``; they add up to the total).
 """
 from __future__ import annotations
 
@@ -11,6 +13,7 @@ import json
 import os
 import statistics
 import sys
+import time
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
@@ -29,8 +32,14 @@ def main() -> None:
     mesh, _, _ = make_object(args.object, seed=0)
     pts, _ = sample_cloud(mesh, args.points, seed=0)
     sample_grasps(pts, n=20, seed=0)  # warm-up (imports, caches)
-    runs = [sample_grasps(pts, n=args.n, seed=r) for r in range(args.repeats)]
+    runs, cpu = [], []
+    load = os.getloadavg()[0]
+    for r in range(args.repeats):
+        c0 = time.process_time()
+        runs.append(sample_grasps(pts, n=args.n, seed=r))
+        cpu.append(time.process_time() - c0)
     total = statistics.median(r.timings["total"] for r in runs)
+    cpu_med = statistics.median(cpu)
     stages = {s: statistics.median(r.timings[s] for r in runs) for s in STAGES}
     doc = {
         "object": args.object,
@@ -41,10 +50,16 @@ def main() -> None:
         "repeats": args.repeats,
         "cpu_count": os.cpu_count(),
         "median_seconds": round(total, 4),
+        "median_cpu_seconds": round(cpu_med, 4),
+        "load_average_1min": round(load, 2),
         "stage_seconds": {k: round(v, 4) for k, v in stages.items()},
         "stage_share": {k: round(v / sum(stages.values()), 3) for k, v in stages.items()},
     }
-    print(f"{args.n} candidates on a {args.points}-point {args.object}: median {total:.3f} s over {args.repeats} runs")
+    print(
+        f"{args.n} candidates on a {args.points}-point {args.object}: median {total:.3f} s wall, "
+        f"{cpu_med:.3f} s CPU over {args.repeats} runs (found {doc['found_median']}, {doc['seeds_median']} seeds; "
+        f"load average {load:.1f} on {os.cpu_count()} cores)"
+    )
     print(f"{'stage':<10} {'seconds':>8} {'share':>6}")
     for k in STAGES:
         print(f"{k:<10} {stages[k]:8.3f} {doc['stage_share'][k]:6.1%}")

@@ -5,7 +5,8 @@
 For each object: sample 600 grasps on a 4096-point cloud, check each against the MESH
 (collision-free, antipodal; see grasp/mesh_checks.py) and report, per part, the share of grasps
 whose contacts lie on it, their good fraction, and how many of the 25 farthest-point-selected
-grasps land on it.
+grasps land on it. The target is checked per object (not only pooled): at least 95% of the grasps
+collision-free and antipodal on every object; objects below it are listed at the end.
 """
 from __future__ import annotations
 
@@ -50,6 +51,7 @@ def main() -> None:
     ap.add_argument("-n", type=int, default=600)
     ap.add_argument("--points", type=int, default=4096)
     ap.add_argument("--noise", type=float, default=0.0, help="std of Gaussian jitter on the cloud (m)")
+    ap.add_argument("--target", type=float, default=0.95, help="good fraction required per object")
     ap.add_argument("-o", "--out", default=None)
     args = ap.parse_args()
     rows = [evaluate(k, int(s), args.n, args.points, args.noise) for k in args.kinds.split(",") for s in args.seeds.split(",")]
@@ -60,9 +62,15 @@ def main() -> None:
     n_all = sum(r["n"] for r in rows)
     pooled = {k: sum(r[k] * r["n"] for r in rows) / n_all for k in ("collision_free", "antipodal", "good")}
     print("pooled: " + ", ".join(f"{k} {v:.1%}" for k, v in pooled.items()))
+    short = [f"{r['kind']}/{r['seed']} {r['good']:.1%}" for r in rows if r["good"] < args.target]
+    few = [f"{r['kind']}/{r['seed']} {r['found']}" for r in rows if r["found"] < 0.9 * args.n]
+    bare = [f"{r['kind']}/{r['seed']} {p}" for r in rows for p, v in r["parts"].items() if v["grasps"] == 0]
+    print(f"objects below {args.target:.0%} good: {', '.join(short) or 'none'}")
+    print(f"objects with fewer than 90% of the {args.n} grasps: {', '.join(few) or 'none'}")
+    print(f"parts without any grasp: {', '.join(bare) or 'none'}")
     if args.out:
         with open(args.out, "w") as fh:
-            json.dump({"rows": rows, "pooled": pooled}, fh, indent=2)
+            json.dump({"rows": rows, "pooled": pooled, "below_target": short, "parts_without_grasps": bare}, fh, indent=2)
 
 
 if __name__ == "__main__":

@@ -1,23 +1,41 @@
-"""Antipodal 6-DOF grasp sampling on object point clouds (GPD / agile_grasp style).
+"""Antipodal 6-DOF grasp sampling on object point clouds (GPD / agile_grasp style), vectorised.
 
-For each seed point on the surface (seeds spread out by farthest point sampling):
+Seeds are surface points, the first ones spread out by farthest point sampling, the later ones
+drawn preferably next to seeds that gave grasps (adaptive: a pan's wide body stops eating the
+seed budget once its handle and rim are known to work). Seeds are processed in batches; every
+numpy call works on all hands of a batch at once (flat, hand-after-hand arrays of the points
+each hand sees, reduced per hand with ``ufunc.reduceat``):
 
-1. **frame**: the normals of its neighbours give a local frame: the surface normal ``n`` (largest
-   eigenvector of ``sum n_i n_i^T``) and the curvature axis ``a`` (smallest: the direction the
-   normals vary least, e.g. along a handle); flat patches get a random tangent axis;
-2. **orientations**: hands with height axis ``a`` and approach directions rotated about ``a``
-   all around the seed (normal signs from a cloud are unreliable, so both sides are tried);
-3. **collision**: in the 2-D slab of points the fingers sweep, every lateral finger placement is
+1. **frame**: the normals of a seed's neighbours give a local frame: the surface normal ``n``
+   (largest eigenvector of ``sum n_i n_i^T``), the curvature axis ``a`` (smallest: the direction
+   the normals vary least, e.g. along a handle) and the binormal ``b = a x n``; flat patches get
+   a random tangent axis;
+2. **orientations**: for each hand axis of ``SamplerConfig.hand_axes`` (default the curvature
+   axis *and* the binormal, as GPD 2's ``hand_axes``; the second one finds the grasps that
+   straddle a rim or a wall from above) hands with that height axis and ``n_orientations``
+   approach directions all around it (normal signs from a cloud are unreliable);
+3. **collision**: in the slab of points the fingers sweep, every lateral finger placement is
    pushed along the approach as deep as fingers and palm stay free of points (the approach
-   corridor behind the hand must be free too), the deepest placement that still has the seed
-   between the jaws is kept and then re-centred on the points it holds;
-4. **antipodal**: the points that each jaw touches first (a band next to its extreme) must have
-   normals within the friction cone of the closing direction, enough of them on both jaws, and
-   the line between the two contact patches must lie inside the cone.
+   corridor behind the hand must be free too), via a per-hand histogram of the nearest point
+   per 2 mm lateral bin and sliding-window minima; the deepest placement that still has the
+   seed between the jaws is kept;
+4. **antipodal** (on the contact *patch*, not single points): the closing region grown by the
+   collision margin (a surface clipped by the jaw's edge counts) gives each jaw's first-touch
+   points; normals are re-fitted on each point's own surface layer (thin walls and blades);
+   each jaw needs ``min_contacts`` contacts inside the friction cone, at least
+   ``first_touch_fraction`` of the points within ``first_touch`` of its extreme inside the
+   ``first_touch_deg`` cone (a tilted box face or a protruding corner fails here), and the line
+   between the two contact patches must lie in the cone (optional, off by default: distrust
+   normals whose neighbours disagree, ``edge_agreement``, and require ``min_cone_fraction`` of
+   each band inside the cone);
+5. **poses**: at most ``max_per_seed`` hands per seed are kept (best quality first); only those
+   get their closing axis turned onto the mean contact normal, then are placed (re-centred on
+   what they hold) and tested again from scratch; sampling stops once ``n`` grasps are found.
 
 Poses follow :mod:`grasp.geometry` (approach +x, closing y). Everything is deterministic for a
 given ``seed``. Quality in [0, 1] measures how well the contact normals align with the closing
-direction (1: perfectly antipodal).
+direction (1: perfectly antipodal). ``GraspSamples.timings`` accounts for all the time spent,
+split over ``STAGES`` (their sum is ``"total"`` up to microseconds).
 """
 from __future__ import annotations
 
@@ -30,38 +48,69 @@ from grasp.errors import CloudError, NoGraspsError
 from grasp.geometry import DEFAULT_HAND, HandGeometry, positions
 from grasp.scene import check_object_extent, validate_cloud
 
-__all__ = ["SamplerConfig", "GraspSamples", "sample_grasps", "select", "farthest_point_order", "estimate_normals", "STAGES"]
+__all__ = [
+    "SamplerConfig",
+    "GraspSamples",
+    "sample_grasps",
+    "select",
+    "farthest_point_order",
+    "estimate_normals",
+    "normal_reliability",
+    "refine_normals",
+    "STAGES",
+]
 
-STAGES = ("normals", "frames", "collision", "antipodal")
+#: Stages of :attr:`GraspSamples.timings`: normal estimation (and edge detection), seed
+#: scheduling and local frames, collision-free placement, antipodal tests, and the rest
+#: (per-seed selection, jaw alignment, pose assembly).
+STAGES = ("normals", "frames", "collision", "antipodal", "poses")
+HAND_AXES = ("curvature", "binormal", "normal")
+
+_BIG = np.float32(1e3)  # added to masked-out coordinates (metres) before a min / max reduction
+_F = np.float32
 
 
 @dataclass(frozen=True)
 class SamplerConfig:
     """Tuning of :func:`sample_grasps` (lengths in metres, angles in degrees)."""
 
-    n_orientations: int = 16  # approach directions about the curvature axis (full circle)
+    n_orientations: int = 16  # approach directions about each hand axis (full circle)
+    hand_axes: tuple[str, ...] = ("curvature", "binormal")  # height axes tried (see HAND_AXES)
     offset_step: float = 0.006  # step of the lateral finger placements
     normal_neighbours: int = 20  # k of the k-NN normal estimation (local frames)
-    contact_neighbours: int = 8  # k of the normals used in the antipodal test (0: the same)
+    contact_neighbours: int = 8  # k of the normals used in the antipodal test (0: the same; unused when refined)
+    refine_normals: bool = True  # re-fit normals on each point's own surface layer (thin walls)
+    refine_neighbours: int = 12
+    layer_tolerance: float = 0.0015  # neighbours this far from the tangent plane are another layer
     frame_radius: float = 0.015  # neighbourhood of the local frame
     frame_neighbours: int = 32
     friction_deg: float = 15.0  # half angle of the friction cone (the mesh check uses 20)
-    contact_band: float = 0.003  # points this close to a jaw's extreme are its contacts
-    min_contacts: int = 3  # contacts inside the friction cone, per jaw
+    contact_band: float = 0.003  # points this close to a jaw's extreme are its contact patch
+    first_touch: float = 0.0015  # points this close to a jaw's extreme touch it first
+    first_touch_fraction: float = 0.5  # of the first-touch points: trusted and inside their cone
+    first_touch_deg: float = 20.0  # cone of the first-touch points (the mesh check's friction cone)
+    min_contacts: int = 3  # trusted contacts inside the friction cone, per jaw
     min_support: int = 10  # points between the jaws
-    margin: float = 0.002  # the hand is grown by this in the collision check
+    margin: float = 0.002  # the hand (and its closing region) is grown by this in the checks
     bin_size: float = 0.002  # resolution of the lateral placement search
     corridor: float = 0.25  # points farther than this from the seed are ignored
-    max_seed_factor: float = 2.0  # at most this many seeds per requested grasp
-    edge_agreement: float = 0.0  # normals of a contact's neighbours must agree this much (0: off)
-    min_cone_fraction: float = 0.0  # of each jaw's trustworthy contacts inside the cone
-    align_jaws: bool = True  # turn the closing axis onto the contact normals and re-test
+    max_seed_factor: float = 3.0  # at most this many seeds per requested grasp
+    spread_fraction: float = 0.25  # seeds spread by farthest point sampling, per requested grasp
+    max_per_seed: int = 4  # grasps kept per seed (0: all that pass)
+    batch_seeds: int = 48  # largest batch of seeds per vectorised step
+    edge_agreement: float = 0.0  # neighbour normals must agree this much to be trusted (0: off)
+    min_cone_fraction: float = 0.0  # of each jaw's trusted band points inside the cone
+    align_jaws: bool = True  # turn the closing axis onto the contact normals before the final test
 
     def __post_init__(self) -> None:
         if self.n_orientations < 1 or self.min_contacts < 1 or self.min_support < 1:
             raise ValueError("n_orientations, min_contacts and min_support must be positive")
         if not 0 < self.friction_deg < 90:
             raise ValueError(f"friction_deg must be in (0, 90), got {self.friction_deg}")
+        if not self.hand_axes or any(a not in HAND_AXES for a in self.hand_axes):
+            raise ValueError(f"hand_axes must be a non-empty subset of {HAND_AXES}, got {self.hand_axes!r}")
+        if self.batch_seeds < 1 or self.max_per_seed < 0 or self.max_seed_factor <= 0:
+            raise ValueError("batch_seeds must be positive, max_per_seed and max_seed_factor non-negative")
 
 
 @dataclass
@@ -71,8 +120,8 @@ class GraspSamples:
     poses:   ``(K, 4, 4) float`` grasp poses in the cloud's frame (K <= n).
     quality: ``(K,) float`` in [0, 1], alignment of the contact normals with the closing axis.
     seeds:   ``(K,) int`` index of the cloud point each grasp was grown from.
-    timings: seconds per stage (``STAGES``) plus ``"total"``.
-    n_seeds: seed points tried; ``n_hypotheses``: hands evaluated.
+    timings: seconds per stage (``STAGES``) plus ``"total"`` (wall clock of the whole call).
+    n_seeds: seed points tried; ``n_hypotheses``: hands evaluated (first tests and re-tests).
     """
 
     poses: np.ndarray
@@ -97,6 +146,26 @@ def estimate_normals(points: np.ndarray, k: int = 20) -> np.ndarray:
     pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(np.ascontiguousarray(points, dtype=np.float64)))
     pcd.estimate_normals(o3d.geometry.KDTreeSearchParamKNN(knn=int(k)))
     return np.asarray(pcd.normals).copy()
+
+
+def refine_normals(points: np.ndarray, normals: np.ndarray, tree, k: int = 12, tol: float = 0.0015, iterations: int = 2) -> np.ndarray:
+    """``(N, 3) float`` normals re-fitted on each point's own surface layer: k-NN PCA restricted
+    to the neighbours within ``tol`` metres of the current tangent plane. On thin walls and
+    blades (a few millimetres, about the cloud's spacing) plain k-NN normals mix the two faces
+    and come out tilted by tens of degrees; this keeps the face the point lies on."""
+    k = min(int(k), len(points))
+    _, idx = tree.query(points, k=k)
+    d = points[idx] - points[:, None]  # (N, k, 3)
+    n = normals
+    for _ in range(iterations):
+        w = (np.abs(np.einsum("nki,ni->nk", d, n)) <= tol).astype(float)[..., None]
+        m = (w * d).sum(1) / np.maximum(w.sum(1), 1.0)
+        c = (d - m[:, None]) * w
+        _, v = np.linalg.eigh(np.einsum("nki,nkj->nij", c, c))
+        n_new = v[:, :, 0]
+        few = w[:, :, 0].sum(1) < 4  # too few points on the layer: keep the previous normal
+        n = np.where(few[:, None], n, n_new)
+    return n
 
 
 def farthest_point_order(points: np.ndarray, k: int, start: int = 0) -> np.ndarray:
@@ -131,24 +200,29 @@ def select(poses: np.ndarray, k: int, seed: int | None = None) -> np.ndarray:
     return farthest_point_order(pos, k, start)
 
 
-def _seed_order(points: np.ndarray, n_spread: int, rng: np.random.Generator) -> np.ndarray:
-    """All point indices: ``n_spread`` by farthest point sampling first, the rest shuffled."""
-    start = int(rng.integers(len(points)))
-    spread = farthest_point_order(points, n_spread, start)
-    rest = np.setdiff1d(np.arange(len(points)), spread)
-    return np.concatenate([spread, rng.permutation(rest)])
+def normal_reliability(points: np.ndarray, normals: np.ndarray, tree, k: int = 8, min_agreement: float = 0.97) -> np.ndarray:
+    """``(N,) bool``: points whose ``k`` nearest neighbours have consistent normals (not on a
+    sharp edge or corner, where estimated normals are blends of the faces). The agreement is the
+    largest eigenvalue of the mean ``n n^T`` (1: all parallel, sign ignored)."""
+    if min_agreement <= 0:
+        return np.ones(len(points), bool)
+    _, idx = tree.query(points, k=min(k, len(points)))
+    nb = normals[idx]
+    cov = np.einsum("nki,nkj->nij", nb, nb) / nb.shape[1]
+    return np.linalg.eigvalsh(cov)[:, 2] >= min_agreement
 
 
-def _local_frames(points, normals, tree, seeds, cfg: SamplerConfig, rng):
-    """Normal ``n``, binormal ``b`` and curvature axis ``a`` per seed, each ``(S, 3) float``."""
-    k = min(cfg.frame_neighbours, len(points))
-    dist, idx = tree.query(points[seeds], k=k, distance_upper_bound=cfg.frame_radius)
-    padded = np.vstack([normals, np.zeros((1, 3))])  # missing neighbours index len(points)
-    nb = padded[np.minimum(idx, len(points))]
+def _local_frames(normals, tree, centres, cfg: SamplerConfig, rng):
+    """Normal ``n``, binormal ``b`` and curvature axis ``a`` at ``centres`` ``(S, 3)``, each
+    ``(S, 3) float``."""
+    k = min(cfg.frame_neighbours, len(normals))
+    _, idx = tree.query(centres, k=k, distance_upper_bound=cfg.frame_radius)
+    padded = np.vstack([normals, np.zeros((1, 3))])  # missing neighbours index len(normals)
+    nb = padded[np.minimum(idx, len(normals))].reshape(len(centres), k, 3)
     cov = np.einsum("ski,skj->sij", nb, nb)
     w, v = np.linalg.eigh(cov)
     n = v[:, :, 2]
-    a = v[:, :, 0]
+    a = v[:, :, 0].copy()
     flat = (w[:, 1] - w[:, 0]) < 0.02 * np.maximum(w[:, 2], 1e-12)
     if flat.any():  # no preferred axis: a random tangent direction
         r = rng.normal(size=(int(flat.sum()), 3))
@@ -158,8 +232,64 @@ def _local_frames(points, normals, tree, seeds, cfg: SamplerConfig, rng):
     return n, b, a
 
 
+def _segments(counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Starts ``(H,)`` and owner ids ``(T,)`` of consecutive segments of ``counts`` ``(H,)`` (> 0)."""
+    starts = np.cumsum(counts) - counts
+    return starts, np.repeat(np.arange(len(counts)), counts)
+
+
+def _seg_min(v, starts):
+    return np.minimum.reduceat(v, starts)
+
+
+def _seg_max(v, starts):
+    return np.maximum.reduceat(v, starts)
+
+
+def _seg_count(mask, starts):
+    return np.add.reduceat(mask, starts, dtype=np.int64)
+
+
+def _seg_sum(v, starts):
+    return np.add.reduceat(v, starts, dtype=np.float64)
+
+
+@dataclass
+class _Hands:
+    """The points seen by ``H`` hands, flat, hand after hand (every hand sees at least one).
+
+    X, Y, Z: ``(T,) float32`` approach, closing, height coordinates relative to the hand's seed; N:
+    ``(3, T) float32`` normals in the hand frame; zin: ``(T,) bool`` inside the finger height
+    (``|z| <= hand_height / 2``; every point lies within the height grown by the margin);
+    trusted: ``(T,) bool`` normals not on a sharp edge; starts ``(H,)``, hid ``(T,)``.
+    """
+
+    X: np.ndarray
+    Y: np.ndarray
+    Z: np.ndarray
+    N: np.ndarray
+    zin: np.ndarray
+    trusted: np.ndarray
+    starts: np.ndarray
+    hid: np.ndarray
+
+    @property
+    def n_hands(self) -> int:
+        return len(self.starts)
+
+    def subset(self, keep: np.ndarray) -> tuple["_Hands", np.ndarray]:
+        """The hands ``keep`` ``(H,) bool`` only, and the element indices taken ``(T',)``."""
+        h = np.flatnonzero(keep)
+        ends = np.append(self.starts[1:], len(self.X))
+        counts = (ends - self.starts)[h]
+        starts, hid = _segments(counts)
+        el = np.repeat(self.starts[h] - starts, counts) + np.arange(int(counts.sum()))
+        sub = _Hands(self.X[el], self.Y[el], self.Z[el], self.N[:, el], self.zin[el], self.trusted[el], starts, hid)
+        return sub, el
+
+
 class _Placer:
-    """Lateral finger placement and depth search in the hand's 2-D slab, for one hand geometry."""
+    """Lateral finger placement and depth search in the hand's slab, for one hand geometry."""
 
     def __init__(self, hand: HandGeometry, cfg: SamplerConfig):
         self.hand, self.cfg = hand, cfg
@@ -172,33 +302,50 @@ class _Placer:
         self.n_bins = int(np.ceil(2 * self.y_max / cfg.bin_size))
         lo = -self.y_max + cfg.bin_size * np.arange(self.n_bins)
         hi = lo + cfg.bin_size
-        c = self.offsets[:, None]
-        # a bin touching a lane counts for that lane (conservative at the lane borders)
-        def touches(a, b):
-            return (hi >= a) & (lo <= b)
+        c = self.offsets
 
-        self.lane_c = touches(c - self.inner, c + self.inner)  # (L, B)
-        self.lane_f = touches(c - self.outer, c - self.inner) | touches(c + self.inner, c + self.outer)
+        def window(a, b):  # first and last bin touching [a, b] (conservative at the borders)
+            t = (hi[None] >= a[:, None]) & (lo[None] <= b[:, None])
+            return t.argmax(1), self.n_bins - 1 - t[:, ::-1].argmax(1)
 
-    def best_offsets(self, X: np.ndarray, Y: np.ndarray) -> np.ndarray:
-        """``(O,) float``: for each orientation the lateral offset allowing the deepest hand
-        (NaN when none keeps the seed between the jaws). ``X``, ``Y``: ``(O, P) float``."""
-        O = X.shape[0]
-        bins = np.floor((Y + self.y_max) / self.cfg.bin_size).astype(np.int64)
-        ok = (bins >= 0) & (bins < self.n_bins)
-        key = (bins + self.n_bins * np.arange(O)[:, None])[ok]
-        min_x = np.full(O * self.n_bins, np.inf)
-        np.minimum.at(min_x, key, X[ok])
-        min_x = min_x.reshape(O, 1, self.n_bins)
-        min_c = np.where(self.lane_c, min_x, np.inf).min(-1)  # (O, L)
-        min_f = np.where(self.lane_f, min_x, np.inf).min(-1)
-        depth = self.depth(min_c, min_f)
+        self.win_c = window(c - self.inner, c + self.inner)
+        self.win_f = (window(c - self.outer, c - self.inner), window(c + self.inner, c + self.outer))
+        widths = [w[1] - w[0] + 1 for w in (self.win_c, *self.win_f)]
+        self.levels = int(np.floor(np.log2(max(int(np.max(x)) for x in widths))))
+
+    def _window_min(self, table: list, win) -> np.ndarray:
+        """``(H, L)`` minima of the histogram over each offset's bin window (sparse table)."""
+        a, b = win
+        k = np.floor(np.log2(b - a + 1)).astype(int)
+        out = np.empty((table[0].shape[0], len(a)), table[0].dtype)
+        for lev in np.unique(k):
+            j = np.flatnonzero(k == lev)
+            t = table[lev]
+            out[:, j] = np.minimum(t[:, a[j]], t[:, b[j] - (1 << lev) + 1])
+        return out
+
+    def best_offsets(self, hands: _Hands) -> np.ndarray:
+        """``(H,) float``: for each hand the lateral offset allowing the deepest hand (NaN when
+        none keeps the seed between the jaws)."""
+        H, nb, cfg = hands.n_hands, self.n_bins, self.cfg
+        # bins 1..nb are real; 0 and nb + 1 collect the points beyond the search range
+        u = np.clip((hands.Y + _F(self.y_max + cfg.bin_size)) * _F(1.0 / cfg.bin_size), 0, nb + 1).astype(np.int32)
+        key = hands.hid.astype(np.int32) * np.int32(nb + 2) + u
+        hist = np.full(H * (nb + 2), _BIG, np.float32)
+        np.minimum.at(hist, key, hands.X)
+        table = [hist.reshape(H, nb + 2)[:, 1 : nb + 1]]
+        for lev in range(1, self.levels + 1):
+            s = 1 << (lev - 1)
+            table.append(np.minimum(table[-1][:, :-s], table[-1][:, s:]))
+        min_c = self._window_min(table, self.win_c)
+        min_f = np.minimum(self._window_min(table, self.win_f[0]), self._window_min(table, self.win_f[1]))
+        depth = self.depth(min_c.astype(float), min_f.astype(float))
         feasible = depth >= -self.hand.tip_x
         # deepest placement; among equally deep ones the most central
         score = np.where(feasible, depth - 1e-4 * np.abs(self.offsets), -np.inf)
         best = np.argmax(score, axis=1)
         out = self.offsets[best].astype(float)
-        out[~feasible[np.arange(O), best]] = np.nan
+        out[~feasible[np.arange(H), best]] = np.nan
         return out
 
     def depth(self, min_c: np.ndarray, min_f: np.ndarray) -> np.ndarray:
@@ -206,95 +353,99 @@ class _Placer:
         m = self.cfg.margin
         return np.minimum(min_c - self.hand.palm_x - m, min_f - self.hand.tip_x - m)
 
-    def place(self, X: np.ndarray, Y: np.ndarray, yc: np.ndarray):
-        """Exact placement for one offset per orientation ``yc`` ``(O,)``: returns hand depth
-        ``(O,)``, relative lateral coordinates ``(O, P)`` and the mask of points held ``(O, P)``."""
-        rel = Y - yc[:, None]
+    def place(self, hands: _Hands, yc: np.ndarray):
+        """Exact placement for one lateral offset per hand ``yc`` ``(H,)``: returns the hand depth
+        ``(H,)``, lateral coordinates relative to the jaws' centre ``(T,)`` and the points in the
+        closing region grown by the margin (the contact candidates) ``(T,) bool``."""
+        rel = hands.Y - yc.astype(np.float32)[hands.hid]
         ar = np.abs(rel)
-        in_c = ar < self.inner
-        in_f = (ar >= self.inner) & (ar <= self.outer)
-        min_c = np.where(in_c, X, np.inf).min(1)
-        min_f = np.where(in_f, X, np.inf).min(1)
+        out_c = ar >= _F(self.inner)
+        in_f = out_c & (ar <= _F(self.outer))
+        min_c = _seg_min(hands.X + _BIG * out_c, hands.starts).astype(float)
+        min_f = _seg_min(hands.X + _BIG * ~in_f, hands.starts).astype(float)
         depth = self.depth(min_c, min_f)
-        held = in_c & (X <= depth[:, None] + self.hand.tip_x)
-        return depth, rel, held
+        reach = (depth + self.hand.tip_x + self.cfg.margin).astype(np.float32)
+        cand = ~out_c & (hands.X <= reach[hands.hid])
+        return depth, rel, cand
 
 
-def _antipodal(rel, held, N, X, Z, reliable, cfg: SamplerConfig):
-    """Antipodal test of ``k`` placements.
+def _antipodal(hands: _Hands, rel, cand, depth, cfg: SamplerConfig, hand: HandGeometry):
+    """Antipodal test on the contact patches of ``H`` placed hands.
 
-    rel, X, Z: ``(k, P) float`` point coordinates (lateral relative to the jaws' centre); held:
-    ``(k, P) bool`` points between the jaws; N: ``(3, k, P) float`` normals in the hand frame;
-    reliable: ``(P,) bool`` points whose normal is trustworthy (not on a sharp edge).
-    Returns ``ok (k,) bool``, ``quality (k,) float`` and ``target (k, 3) float``, the mean contact
+    rel: ``(T,) float32`` lateral coordinates relative to the jaws' centre; cand: ``(T,) bool``
+    contact candidates (closing region grown by the margin); depth: ``(H,)`` hand depths.
+    Returns ``ok (H,) bool``, ``quality (H,) float`` and ``target (H, 3) float``, the mean contact
     normal (hand frame, signed towards +y) that the closing axis should be aligned with.
     """
+    st, hid = hands.starts, hands.hid
     cos_mu = np.cos(np.radians(cfg.friction_deg))
-    lo = np.where(held, rel, np.inf).min(1, keepdims=True)
-    hi = np.where(held, rel, -np.inf).max(1, keepdims=True)
-    left = held & (rel <= lo + cfg.contact_band)
-    right = held & (rel >= hi - cfg.contact_band)
-    align = np.abs(N[1])
-    cone = (align >= cos_mu) & reliable
+    off = _BIG * ~cand
+    lo = _seg_min(rel + off, st)[hid]
+    hi = _seg_max(rel - off, st)[hid]
+    left = cand & (rel <= lo + _F(cfg.contact_band))
+    right = cand & (rel >= hi - _F(cfg.contact_band))
+    ny = hands.N[1]
+    align = np.abs(ny)
+    cone = (align >= _F(cos_mu)) & hands.trusted
     gl, gr = left & cone, right & cone
-    n_l, n_r = gl.sum(1), gr.sum(1)
-    # enough contacts in the cone, and most trustworthy band points in it
-    r_l, r_r = (left & reliable).sum(1), (right & reliable).sum(1)
+    n_l, n_r = _seg_count(gl, st), _seg_count(gr, st)
+    r_l, r_r = _seg_count(left & hands.trusted, st), _seg_count(right & hands.trusted, st)
     ok = (n_l >= cfg.min_contacts) & (n_r >= cfg.min_contacts)
     ok &= (n_l >= cfg.min_cone_fraction * r_l) & (n_r >= cfg.min_cone_fraction * r_r)
+    # first touch: the points right at each jaw's extreme must be trusted and inside the cone
+    tl = cand & (rel <= lo + _F(cfg.first_touch))
+    tr = cand & (rel >= hi - _F(cfg.first_touch))
+    cone_t = (align >= _F(np.cos(np.radians(cfg.first_touch_deg)))) & hands.trusted
+    ok &= _seg_count(tl & cone_t, st) >= cfg.first_touch_fraction * _seg_count(tl, st)
+    ok &= _seg_count(tr & cone_t, st) >= cfg.first_touch_fraction * _seg_count(tr, st)
     with np.errstate(invalid="ignore", divide="ignore"):
-        c_l = np.stack([(w * gl).sum(1) / n_l for w in (X, rel, Z)], axis=1)
-        c_r = np.stack([(w * gr).sum(1) / n_r for w in (X, rel, Z)], axis=1)
+        c_l = np.stack([_seg_sum(w * gl, st) / n_l for w in (hands.X, rel, hands.Z)], axis=1)
+        c_r = np.stack([_seg_sum(w * gr, st) / n_r for w in (hands.X, rel, hands.Z)], axis=1)
         v = c_r - c_l
         width = v[:, 1]
         line_ok = (width <= 2 * cfg.contact_band) | (width / np.linalg.norm(v, axis=1) >= cos_mu)
         ok &= line_ok
-        score = np.clip((align - cos_mu) / (1.0 - cos_mu), 0.0, 1.0) * reliable
-        q_l = (score * left).sum(1) / np.maximum(r_l, 1)
-        q_r = (score * right).sum(1) / np.maximum(r_r, 1)
-        sign = np.sign(N[1]) * (gl | gr)
-        target = np.stack([(N[i] * sign).sum(1) for i in range(3)], axis=1)
+        score = np.clip((align - _F(cos_mu)) / _F(1.0 - cos_mu), 0.0, 1.0) * hands.trusted
+        q_l = _seg_sum(score * left, st) / np.maximum(r_l, 1)
+        q_r = _seg_sum(score * right, st) / np.maximum(r_r, 1)
+        sign = np.sign(ny) * (gl | gr)
+        target = np.stack([_seg_sum(hands.N[i] * sign, st) for i in range(3)], axis=1)
         target /= np.maximum(np.linalg.norm(target, axis=1, keepdims=True), 1e-12)
     return ok, np.nan_to_num(np.minimum(q_l, q_r)), target
 
 
-def _evaluate(X, Y, Z, N, reliable, placer: "_Placer", cfg: SamplerConfig, hand: HandGeometry):
-    """Place and test ``k`` hands whose frames give point coordinates ``X, Y, Z`` ``(k, P)`` and
-    normals ``N`` ``(3, k, P)``. Points with ``|Z|`` beyond the (grown) finger height are ignored.
-
-    Returns ``ok (k,) bool``, ``depth (k,)``, ``yc (k,)`` (hand origin = seed + depth x + yc y),
-    ``quality (k,)`` and ``target (k, 3)`` (see :func:`_antipodal`); plus the time split
-    ``(collision seconds, antipodal seconds)``.
-    """
-    t0 = time.perf_counter()
-    k = len(X)
-    fail = (np.zeros(k, bool), np.zeros(k), np.zeros(k), np.zeros(k), np.zeros((k, 3)))
-    Xs = np.where(np.abs(Z) <= hand.hand_height / 2.0 + cfg.margin, X, np.inf)  # outside the slab: never hit
-    yc = placer.best_offsets(Xs, Y)
+def _evaluate(hands: _Hands, placer: _Placer, cfg: SamplerConfig, hand: HandGeometry, clock, recentre: bool):
+    """Place and test all hands. Returns ``ok (H,) bool``, ``depth (H,)``, ``yc (H,)`` (hand origin
+    = seed + depth x + yc y), ``quality (H,)`` and ``target (H, 3)`` (see :func:`_antipodal`)."""
+    H = hands.n_hands
+    ok, quality, target = np.zeros(H, bool), np.zeros(H), np.zeros((H, 3))
+    yc = placer.best_offsets(hands)
     live = ~np.isnan(yc)
     yc = np.nan_to_num(yc)
-    depth, rel, held = placer.place(Xs, Y, yc)
-    # re-centre the jaws on what they hold; keep it if still free and holding as much
-    with np.errstate(invalid="ignore"):
-        mid = yc + 0.5 * (np.where(held, rel, np.inf).min(1) + np.where(held, rel, -np.inf).max(1))
-    lim = placer.inner - 0.004
-    mid = np.clip(np.nan_to_num(mid, nan=0.0, posinf=0.0, neginf=0.0), -lim, lim)
-    depth2, rel2, held2 = placer.place(Xs, Y, mid)
-    better = (depth2 >= -hand.tip_x) & (held2.sum(1) >= held.sum(1))
-    yc = np.where(better, mid, yc)
-    depth = np.where(better, depth2, depth)
-    rel = np.where(better[:, None], rel2, rel)
-    held = np.where(better[:, None], held2, held) & (np.abs(Z) <= hand.hand_height / 2.0)
-    good = live & (depth >= -hand.tip_x) & (held.sum(1) >= cfg.min_support)
-    t1 = time.perf_counter()
-    if not good.any():
-        return (*fail, (t1 - t0, 0.0))
-    g = np.flatnonzero(good)
-    ok_g, q_g, target_g = _antipodal(rel[g], held[g], N[:, g], X[g], Z[g], reliable, cfg)
-    ok = np.zeros(k, bool)
-    quality, target = np.zeros(k), np.zeros((k, 3))
-    ok[g], quality[g], target[g] = ok_g, q_g, target_g
-    return ok, depth, yc, quality, target, (t1 - t0, time.perf_counter() - t1)
+    depth, rel, cand = placer.place(hands, yc)
+    if recentre:  # centre the jaws on what they hold; keep it if still free and holding as much
+        off = _BIG * ~cand
+        mid = yc + 0.5 * (_seg_min(rel + off, hands.starts) + _seg_max(rel - off, hands.starts))
+        lim = placer.inner - 0.004
+        mid = np.clip(np.where(np.abs(mid - yc) < 1.0, mid, yc), -lim, lim)
+        depth2, rel2, cand2 = placer.place(hands, mid)
+        held = _seg_count(cand & hands.zin, hands.starts)
+        better = (depth2 >= -hand.tip_x) & (_seg_count(cand2 & hands.zin, hands.starts) >= held)
+        yc, depth = np.where(better, mid, yc), np.where(better, depth2, depth)
+        b = better[hands.hid]
+        rel, cand = np.where(b, rel2, rel), np.where(b, cand2, cand)
+    inside = cand & hands.zin & (hands.X <= (depth + hand.tip_x).astype(np.float32)[hands.hid])
+    good = live & (depth >= -hand.tip_x) & (_seg_count(inside, hands.starts) >= cfg.min_support)
+    clock.lap("collision")
+    if good.mean() > 0.6:  # test them all rather than copy most of the points
+        ok, quality, target = _antipodal(hands, rel, cand, depth, cfg, hand)
+        ok &= good
+    elif good.any():
+        sub, el = hands.subset(good)
+        ok_g, q_g, t_g = _antipodal(sub, rel[el], cand[el], depth[good], cfg, hand)
+        ok[good], quality[good], target[good] = ok_g, q_g, t_g
+    clock.lap("antipodal")
+    return ok, depth, yc, quality, target
 
 
 def _align(axes: np.ndarray, target: np.ndarray) -> np.ndarray:
@@ -318,13 +469,101 @@ def _align(axes: np.ndarray, target: np.ndarray) -> np.ndarray:
     return out
 
 
-def normal_reliability(points: np.ndarray, normals: np.ndarray, tree, k: int = 8, min_agreement: float = 0.97) -> np.ndarray:
-    """``(N,) bool``: points whose ``k`` nearest neighbours have consistent normals (not on a
-    sharp edge or corner, where estimated normals are blends of the faces)."""
-    _, idx = tree.query(points, k=min(k, len(points)))
-    nb = normals[idx]
-    cov = np.einsum("nki,nkj->nij", nb, nb) / nb.shape[1]
-    return np.linalg.eigvalsh(cov)[:, 2] >= min_agreement
+class _Clock:
+    """Charges the time since the last lap to a stage, so that the stages add up to the total."""
+
+    def __init__(self, timings: dict):
+        self.timings = timings
+        self.t = time.perf_counter()
+
+    def lap(self, stage: str) -> None:
+        t = time.perf_counter()
+        self.timings[stage] += t - self.t
+        self.t = t
+
+
+class _Cloud:
+    """The cloud with what every stage needs (points, normals, trust, squared norms)."""
+
+    def __init__(self, pts, normals, trusted, hand: HandGeometry, cfg: SamplerConfig, reach: tuple[float, float]):
+        self.pts, self.normals, self.trusted = pts, normals, trusted
+        self.pts32 = pts.astype(np.float32)
+        self.slab_half = hand.hand_height / 2.0 + cfg.margin
+        self.half_h = hand.hand_height / 2.0
+        self.corridor2 = cfg.corridor**2
+        self.x_reach, self.y_reach = reach  # no placement can involve points beyond these
+
+    def slab_pairs(self, origin: np.ndarray, height: np.ndarray):
+        """Points within the grown finger height of each frame ``(G, 3)`` and within the corridor
+        of its ``origin`` ``(G, 3)``: ``(group ids (M,), point ids (M,), offsets d (M, 3), z (M,))``."""
+        z = height.astype(np.float32) @ self.pts32.T
+        z -= np.einsum("gi,gi->g", height, origin).astype(np.float32)[:, None]
+        g, p = np.nonzero(np.abs(z) <= _F(self.slab_half))
+        d = self.pts[p] - origin[g]
+        far = np.einsum("mi,mi->m", d, d) > self.corridor2
+        z = z[g, p]
+        if far.any():
+            k = ~far
+            g, p, d, z = g[k], p[k], d[k], z[k]
+        return g, p, d, z
+
+    def hands(self, origin: np.ndarray, axes: np.ndarray) -> _Hands:
+        """Hands with their own frames ``axes`` ``(K, 3, 3)`` (rows x, y, z) at ``origin`` ``(K, 3)``."""
+        g, p, d, z = self.slab_pairs(origin, axes[:, 2])
+        X = np.einsum("mi,mi->m", d, axes[g, 0])
+        Y = np.einsum("mi,mi->m", d, axes[g, 1])
+        k = (X <= self.x_reach) & (np.abs(Y) <= self.y_reach)  # the rest cannot matter
+        g, p, X, Y, z = g[k], p[k], X[k].astype(np.float32), Y[k].astype(np.float32), z[k]
+        counts = np.bincount(g, minlength=len(origin))
+        starts, _ = _segments(counts)
+        N = np.einsum("mi,mki->km", self.normals[p], axes[g]).astype(np.float32)
+        return _Hands(X, Y, z, N, np.abs(z) <= _F(self.half_h), self.trusted[p], starts, g)
+
+
+def _family_frames(n, b, a, names):
+    """Per seed and hand axis: in-plane basis ``u, v`` and height axis ``h`` (``u x v = h``),
+    each ``(S * F, 3)``, seed-major."""
+    fam = {"curvature": (n, b, a), "binormal": (n, -a, b), "normal": (b, a, n)}
+    u, v, h = (np.stack([fam[k][i] for k in names], axis=1).reshape(-1, 3) for i in range(3))
+    return u, v, h
+
+
+class _Seeds:
+    """Seed order: farthest point sampling first, then random points, preferably those whose
+    nearest tried seed gave grasps (re-ranked after every batch)."""
+
+    def __init__(self, pts: np.ndarray, n_spread: int, budget: int, rng: np.random.Generator):
+        self.pts, self.budget = pts, budget
+        n_spread = min(n_spread, budget)
+        self.spread = farthest_point_order(pts, n_spread, int(rng.integers(len(pts))))
+        rest = np.ones(len(pts), bool)
+        rest[self.spread] = False
+        self.rest = rng.permutation(np.flatnonzero(rest))
+        self.tried: list[np.ndarray] = []
+        self.success: list[np.ndarray] = []
+        self.n_tried = 0
+
+    def next(self, k: int) -> np.ndarray:
+        k = min(k, self.budget - self.n_tried)
+        if k <= 0:
+            return np.empty(0, np.int64)
+        if self.n_tried < len(self.spread):
+            out = self.spread[self.n_tried : self.n_tried + k]
+        else:
+            if self.tried:  # rank the untried points: next to a successful seed first
+                from scipy.spatial import cKDTree
+
+                tried = np.concatenate(self.tried)
+                good = np.concatenate(self.success)
+                _, j = cKDTree(self.pts[tried]).query(self.pts[self.rest], k=1)
+                self.rest = self.rest[np.argsort(~good[j], kind="stable")]
+            out, self.rest = self.rest[:k], self.rest[k:]
+        self.n_tried += len(out)
+        return out
+
+    def report(self, seeds: np.ndarray, success: np.ndarray) -> None:
+        self.tried.append(seeds)
+        self.success.append(success)
 
 
 # -- main entry ---------------------------------------------------------------------------------
@@ -349,10 +588,11 @@ def sample_grasps(
     cfg = config or SamplerConfig()
     if n < 1:
         raise ValueError(f"n must be a positive number of grasps, got {n}")
-    pts = validate_cloud(cloud)[:, :3]
-    check_object_extent(pts)
     timings = dict.fromkeys(STAGES, 0.0)
     t_start = time.perf_counter()
+    clock = _Clock(timings)
+    pts = validate_cloud(cloud)[:, :3]
+    check_object_extent(pts)
 
     if normals is None:
         normals = estimate_normals(pts, cfg.normal_neighbours)
@@ -361,100 +601,123 @@ def sample_grasps(
         if normals.shape != pts.shape or not np.all(np.isfinite(normals)):
             raise CloudError(f"normals must be a finite ({len(pts)}, 3) array, got shape {normals.shape}")
         normals = normals / np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-12)
-    t = time.perf_counter()
     tree = cKDTree(pts)
+    if cfg.refine_normals:
+        normals = refine_normals(pts, normals, tree, k=cfg.refine_neighbours, tol=cfg.layer_tolerance)
     frame_normals = normals
-    if cfg.contact_neighbours and cfg.contact_neighbours != cfg.normal_neighbours:
+    if cfg.contact_neighbours and cfg.contact_neighbours != cfg.normal_neighbours and not cfg.refine_normals:
         normals = estimate_normals(pts, cfg.contact_neighbours)
-    reliable = normal_reliability(pts, normals, tree, min_agreement=cfg.edge_agreement)
-    t = time.perf_counter()
-    timings["normals"] = t - t_start
+    trusted = normal_reliability(pts, normals, tree, min_agreement=cfg.edge_agreement)
+    placer = _Placer(hand, cfg)
+    reach = (hand.tip_x + hand.finger_depth + 2 * cfg.margin, placer.y_max + cfg.bin_size)
+    cloud_ = _Cloud(pts, normals, trusted, hand, cfg, reach)
+    clock.lap("normals")
 
     rng = np.random.default_rng(seed)
-    max_seeds = min(len(pts), max(16, int(np.ceil(cfg.max_seed_factor * n))))
-    order = _seed_order(pts, min(max_seeds, max(n, 64)), rng)[:max_seeds]
-    placer = _Placer(hand, cfg)
-    theta = np.linspace(0.0, 2 * np.pi, cfg.n_orientations, endpoint=False)
+    budget = min(len(pts), max(16, int(np.ceil(cfg.max_seed_factor * n))))
+    seeds = _Seeds(pts, max(16, int(np.ceil(cfg.spread_fraction * n))), budget, rng)
+    n_fam, n_or = len(cfg.hand_axes), cfg.n_orientations
+    theta = np.linspace(0.0, 2 * np.pi, n_or, endpoint=False)
     cos_t, sin_t = np.cos(theta)[:, None], np.sin(theta)[:, None]
-    slab_half = hand.hand_height / 2.0 + cfg.margin
-    timings["frames"] += time.perf_counter() - t
+    cap = cfg.max_per_seed or n_fam * n_or
+    clock.lap("frames")
 
-    poses, quality, seeds = [], [], []
-    n_found = n_seeds = 0
-    batch = 32
-    for start in range(0, len(order), batch):
-        if n_found >= n:
-            break
-        t = time.perf_counter()
-        idx = order[start : start + batch]
-        fn, fb, fa = _local_frames(pts, frame_normals, tree, idx, cfg, rng)
-        timings["frames"] += time.perf_counter() - t
-        for j, s in enumerate(idx):
-            if n_found >= n:
+    poses, quality, seed_ids = [], [], []
+    n_found = n_hyp = 0
+    pending = None  # candidates (seed ids, origins, axes, targets) not re-tested yet
+    pass_rate = 1.0  # of re-tested candidates
+    per_seed, n_cand = float(cap), 0  # candidates per seed so far
+    while n_found < n:
+        if pending is None or len(pending[0]) == 0:
+            need = n - n_found
+            batch = int(np.clip(np.ceil(need / max(per_seed * pass_rate, 0.05) * 1.15), 4, cfg.batch_seeds))
+            idx = seeds.next(batch)
+            clock.lap("frames")
+            if len(idx) == 0:
                 break
-            n_seeds += 1
-            t = time.perf_counter()
-            p = pts[s]
-            d = pts - p
-            z = d @ fa[j]
-            near = np.einsum("ij,ij->i", d, d) <= cfg.corridor**2
-            slab = near & (np.abs(z) <= slab_half)
-            # orientations about the curvature axis: all share the slab, so work on it only
-            ds, ns, rs = d[slab], normals[slab], reliable[slab]
-            dn, db, nn_, nb_ = ds @ fn[j], ds @ fb[j], ns @ fn[j], ns @ fb[j]
-            X = -cos_t * dn - sin_t * db  # (O, P) approach coordinate
-            Y = -cos_t * db + sin_t * dn  # (O, P) closing coordinate
-            Z = np.broadcast_to(z[slab], X.shape)
-            N = np.stack([-cos_t * nn_ - sin_t * nb_, -cos_t * nb_ + sin_t * nn_, np.broadcast_to(ns @ fa[j], X.shape)])
-            ok, depth, yc, q, target, (tc, ta) = _evaluate(X, Y, Z, N, rs, placer, cfg, hand)
-            timings["collision"] += tc
-            timings["antipodal"] += ta
-            if not ok.any():
+            pending = _first_pass(cloud_, frame_normals, tree, idx, cfg, placer, hand, cos_t, sin_t, rng, seeds, clock)
+            n_hyp += len(idx) * n_fam * n_or
+            n_cand += len(pending[0])
+            per_seed = n_cand / seeds.n_tried
+            clock.lap("poses")
+            if len(pending[0]) == 0:
                 continue
-            k = np.flatnonzero(ok)
-            axes = np.stack(
-                [-cos_t[k] * fn[j] - sin_t[k] * fb[j], -cos_t[k] * fb[j] + sin_t[k] * fn[j], np.broadcast_to(fa[j], (len(k), 3))],
-                axis=1,
-            )
-            depth, yc, q = depth[k], yc[k], q[k]
-            ok = np.ones(len(k), bool)
-            if cfg.align_jaws:
-                # turn the closing axis onto the contact normals (jaws flush with the surface), re-test
-                axes = _align(axes, target[k])
-                dn_ = d[near]
-                Z = dn_ @ axes[:, 2].T  # (M, k)
-                keep = np.any(np.abs(Z) <= slab_half, axis=1)  # union of the new slabs
-                dn_, Z = dn_[keep], Z[keep].T
-                X, Y = np.einsum("pi,kai->akp", dn_, axes[:, :2])
-                N = np.einsum("pi,kai->akp", normals[near][keep], axes)
-                ok, depth, yc, q, _, (tc, ta) = _evaluate(X, Y, Z, N, reliable[near][keep], placer, cfg, hand)
-                timings["collision"] += tc
-                timings["antipodal"] += ta
-                if not ok.any():
-                    continue
-            axes, depth, yc, q = axes[ok], depth[ok], yc[ok], q[ok]
-            pose = np.zeros((len(axes), 4, 4))
-            pose[:, :3, :3] = np.swapaxes(axes, 1, 2)
-            pose[:, :3, 3] = p + depth[:, None] * axes[:, 0] + yc[:, None] * axes[:, 1]
-            pose[:, 3, 3] = 1.0
-            take = min(len(pose), n - n_found)
-            poses.append(pose[:take])
-            quality.append(q[:take])
-            seeds.append(np.full(take, s))
-            n_found += take
+        # re-test only as many candidates as should be needed
+        sid, origin, axes, target = pending
+        take = int(min(len(sid), np.ceil((n - n_found) / max(pass_rate, 0.2) * 1.1) + 4))
+        pending = tuple(x[take:] for x in pending)
+        sid, origin, axes, target = sid[:take], origin[:take], axes[:take], target[:take]
+        if cfg.align_jaws:
+            axes = _align(axes, target)
+        clock.lap("poses")
+        ok, depth, yc, q, _ = _evaluate(cloud_.hands(origin, axes), placer, cfg, hand, clock, recentre=True)
+        n_hyp += take
+        pass_rate = max(0.5 * pass_rate + 0.5 * float(ok.mean()), 0.05)
+        axes, depth, yc, q = axes[ok], depth[ok], yc[ok], q[ok]
+        pose = np.zeros((len(axes), 4, 4))
+        pose[:, :3, :3] = np.swapaxes(axes, 1, 2)
+        pose[:, :3, 3] = origin[ok] + depth[:, None] * axes[:, 0] + yc[:, None] * axes[:, 1]
+        pose[:, 3, 3] = 1.0
+        k = min(len(pose), n - n_found)
+        poses.append(pose[:k])
+        quality.append(q[:k])
+        seed_ids.append(sid[ok][:k])
+        n_found += k
+        clock.lap("poses")
 
     timings["total"] = time.perf_counter() - t_start
-    n_hyp = n_seeds * cfg.n_orientations
     if n_found == 0:
         raise NoGraspsError(
-            f"no collision-free antipodal grasp found on the cloud ({len(pts)} points, {n_seeds} seeds): "
+            f"no collision-free antipodal grasp found on the cloud ({len(pts)} points, {seeds.n_tried} seeds): "
             "is it one object, in metres, smaller than the hand opening somewhere?"
         )
     return GraspSamples(
         poses=np.concatenate(poses),
         quality=np.concatenate(quality),
-        seeds=np.concatenate(seeds),
+        seeds=np.concatenate(seed_ids),
         timings=timings,
-        n_seeds=n_seeds,
+        n_seeds=seeds.n_tried,
         n_hypotheses=n_hyp,
     )
+
+
+def _first_pass(cloud: _Cloud, frame_normals, tree, idx, cfg, placer, hand, cos_t, sin_t, rng, seeds: _Seeds, clock):
+    """Test all hands (hand axes x orientations) of the seeds ``idx`` at once; returns the kept
+    candidates ``(seed ids (K,), origins (K, 3), axes (K, 3, 3), targets (K, 3))`` in seed order,
+    at most ``max_per_seed`` per seed (best quality first)."""
+    pts = cloud.pts
+    S, F, O = len(idx), len(cfg.hand_axes), len(cos_t)
+    n, b, a = _local_frames(frame_normals, tree, pts[idx], cfg, rng)
+    U, V, Hx = _family_frames(n, b, a, cfg.hand_axes)
+    P = np.repeat(pts[idx], F, axis=0)  # (G, 3), G = S * F, group g = seed * F + family
+    clock.lap("frames")
+    g, p, d, z = cloud.slab_pairs(P, Hx)
+    G, M = len(P), len(g)
+    counts = np.bincount(g, minlength=G)
+    du, dv = np.einsum("mi,mi->m", d, U[g]), np.einsum("mi,mi->m", d, V[g])
+    nrm = cloud.normals[p]
+    nu, nv, nh = (np.einsum("mi,mi->m", nrm, W[g]) for W in (U, V, Hx))
+    c, s = cos_t.astype(np.float32), sin_t.astype(np.float32)
+    du, dv, nu, nv = (x.astype(np.float32)[None] for x in (du, dv, nu, nv))
+    X = (-c * du - s * dv).ravel()  # hand h = o * G + g sees the (o, m) block
+    Y = (-c * dv + s * du).ravel()
+    N = np.stack([(-c * nu - s * nv).ravel(), (-c * nv + s * nu).ravel(), np.tile(nh.astype(np.float32), O)])
+    starts_g, _ = _segments(counts)
+    starts = (np.arange(O)[:, None] * M + starts_g[None]).ravel()
+    hid = (np.arange(O)[:, None] * G + g[None]).ravel()
+    z = z.astype(np.float32)
+    hands = _Hands(X, Y, np.tile(z, O), N, np.tile(np.abs(z) <= _F(cloud.half_h), O), np.tile(cloud.trusted[p], O), starts, hid)
+    ok, _, _, q, target = _evaluate(hands, placer, cfg, hand, clock, recentre=False)
+    # hand h -> (orientation o, group g); order candidates by seed, then quality
+    ok, q, target = ok.reshape(O, G).T, q.reshape(O, G).T, target.reshape(O, G, 3).transpose(1, 0, 2)
+    ok_s = ok.reshape(S, F * O)
+    seeds.report(idx, ok_s.any(1))
+    cap = cfg.max_per_seed or F * O
+    rank = np.argsort(-np.where(ok_s, q.reshape(S, F * O), -1.0), axis=1, kind="stable")[:, :cap]
+    keep = np.take_along_axis(ok_s, rank, axis=1)
+    si, r = np.nonzero(keep)
+    j = rank[si, r]  # j = family * O + o
+    gi, oi = si * F + j // O, j % O
+    ct, st = cos_t[oi, 0][:, None], sin_t[oi, 0][:, None]
+    axes = np.stack([-ct * U[gi] - st * V[gi], -ct * V[gi] + st * U[gi], Hx[gi]], axis=1)
+    return idx[si], P[gi], axes, target.reshape(G, O, 3)[gi, oi]

@@ -87,3 +87,37 @@ def test_object_too_big_for_the_hand_has_no_grasps():
     pts, _ = sample_cloud(cube, 3000, seed=0)
     with pytest.raises(NoGraspsError):
         sample_grasps(pts, n=20, seed=0)
+
+
+def test_stage_timings_account_for_the_total(mug_grasps):
+    from grasp.sampler import STAGES
+
+    t = mug_grasps.timings
+    assert set(STAGES) <= set(t)
+    assert abs(sum(t[s] for s in STAGES) - t["total"]) < 0.02 * t["total"] + 1e-3
+
+
+def test_refined_normals_keep_the_face_of_a_thin_plate():
+    # a 2 mm plate: plain k-NN normals mix both faces, the refined ones stay on +-z
+    from scipy.spatial import cKDTree
+
+    from grasp.sampler import estimate_normals, refine_normals
+    from grasp.synthetic import sample_cloud
+    import open3d as o3d
+
+    plate = o3d.geometry.TriangleMesh.create_box(0.08, 0.05, 0.002)
+    pts, tri = sample_cloud(plate, 3000, seed=0)
+    tn = np.asarray(plate.compute_triangle_normals().triangle_normals)[tri]
+    big = np.abs(tn[:, 2]) > 0.99  # points on the two large faces
+    refined = refine_normals(pts, estimate_normals(pts, 20), cKDTree(pts))
+    err = np.degrees(np.arccos(np.clip(np.abs(np.sum(refined * tn, axis=1)), 0, 1)))[big]
+    assert np.median(err) < 5.0
+
+
+def test_bad_config_rejected():
+    from grasp.sampler import SamplerConfig
+
+    with pytest.raises(ValueError):
+        SamplerConfig(hand_axes=("sideways",))
+    with pytest.raises(ValueError):
+        SamplerConfig(batch_seeds=0)
