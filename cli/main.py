@@ -20,6 +20,7 @@ COMMAND_GROUPS = {
     "eval": "cli.experiments:evaluate",
     "ablate": "cli.experiments:ablate",
     "report": "cli.experiments:report",
+    "infer": "cli.infer:infer",
 }
 
 

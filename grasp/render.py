@@ -27,6 +27,9 @@ __all__ = ["render_grasps", "score_colors", "gripper_segments", "BACKENDS"]
 BACKENDS = ("auto", "open3d", "matplotlib")
 
 
+HIGHLIGHT = (0.1, 0.35, 1.0)  # the chosen grasp
+
+
 def score_colors(scores: np.ndarray | None, k: int) -> np.ndarray:
     """``(k, 3) float`` RGB in [0, 1] from red (low) through yellow to green (high)."""
     if scores is None:
@@ -77,9 +80,11 @@ def render_grasps(
     hand: HandGeometry = DEFAULT_HAND,
     backend: str = "auto",
     size: tuple[int, int] = (800, 600),
+    highlight: int | None = None,
 ) -> str:
     """Draw ``cloud`` ``(N, 3)``/``(N, 6)`` and grasps ``poses`` ``(K, 4, 4)`` (optional ``scores``
-    ``(K,)``) into the PNG ``out``. Returns the backend that produced it."""
+    ``(K,)``) into the PNG ``out``; grasp ``highlight`` (an index) is drawn thick and blue, like
+    the executed grasp of the paper's robot figure. Returns the backend that produced it."""
     from grasp.scene import validate_cloud
 
     if backend not in BACKENDS:
@@ -93,18 +98,27 @@ def render_grasps(
     if not out.parent.exists():
         raise RenderError(f"{out.parent}: no such folder")
     segments = gripper_segments(poses, hand) if len(poses) else np.zeros((0, 6, 2, 3))
+    if highlight is not None:
+        if not 0 <= highlight < len(poses):
+            raise RenderError(f"highlight index {highlight} outside the {len(poses)} grasps")
+        colors = colors.copy()
+        colors[highlight] = HIGHLIGHT
+        # draw it last (on top) and thick: the renderers take the last grasp as the highlighted one
+        order = [i for i in range(len(poses)) if i != highlight] + [highlight]
+        segments, colors = segments[order], colors[order]
+    thick_last = highlight is not None
     if backend in ("auto", "open3d"):
-        err = _render_open3d_isolated(cloud, segments, colors, out, size)
+        err = _render_open3d_isolated(cloud, segments, colors, out, size, thick_last)
         if err is None:
             return "open3d"
         if backend == "open3d":
             raise RenderError(f"open3d offscreen rendering failed: {err}")
-    _render_matplotlib(cloud, segments, colors, out, size)
+    _render_matplotlib(cloud, segments, colors, out, size, thick_last)
     return "matplotlib"
 
 
 # -- matplotlib ---------------------------------------------------------------------------------
-def _render_matplotlib(cloud, segments, colors, out: Path, size) -> None:
+def _render_matplotlib(cloud, segments, colors, out: Path, size, thick_last: bool = False) -> None:
     import matplotlib
 
     matplotlib.use("Agg", force=False)
@@ -116,7 +130,11 @@ def _render_matplotlib(cloud, segments, colors, out: Path, size) -> None:
     pts = cloud[:, :3]
     ax.scatter(pts[:, 0], pts[:, 1], pts[:, 2], s=1.5, c=_cloud_colors(cloud), depthshade=False)
     if len(segments):
-        lines = Line3DCollection(segments.reshape(-1, 2, 3), colors=np.repeat(colors, segments.shape[1], axis=0), linewidths=1.6)
+        widths = np.full(len(segments), 1.6)
+        if thick_last:
+            widths[-1] = 4.5
+        lines = Line3DCollection(segments.reshape(-1, 2, 3), colors=np.repeat(colors, segments.shape[1], axis=0),
+                                 linewidths=np.repeat(widths, segments.shape[1]))
         ax.add_collection3d(lines)
     allp = np.concatenate([pts, segments.reshape(-1, 3)]) if len(segments) else pts
     lo, hi = allp.min(0), allp.max(0)
@@ -132,11 +150,13 @@ def _render_matplotlib(cloud, segments, colors, out: Path, size) -> None:
 
 
 # -- open3d (child process) ---------------------------------------------------------------------
-def _render_open3d_isolated(cloud, segments, colors, out: Path, size, timeout: float = 120.0) -> str | None:
+def _render_open3d_isolated(cloud, segments, colors, out: Path, size, thick_last: bool = False,
+                            timeout: float = 120.0) -> str | None:
     """Render with open3d in a child process; returns None on success, else the reason."""
     with tempfile.TemporaryDirectory() as tmp:
         data = Path(tmp) / "scene.npz"
-        np.savez(data, cloud=cloud, segments=segments, colors=colors, size=np.asarray(size))
+        np.savez(data, cloud=cloud, segments=segments, colors=colors, size=np.asarray(size),
+                 thick_last=np.asarray(thick_last))
         cmd = [sys.executable, "-m", "grasp.render", str(data), str(out)]
         env = dict(os.environ)
         root = str(Path(__file__).resolve().parent.parent)
@@ -165,15 +185,21 @@ def _render_open3d(data_path: str, out: str) -> None:
     mat = rendering.MaterialRecord()
     mat.shader, mat.point_size = "defaultUnlit", 3.0
     renderer.scene.add_geometry("cloud", pcd, mat)
-    if len(segments):
-        flat = segments.reshape(-1, 3)
+    thick = bool(data["thick_last"]) if "thick_last" in data else False
+    groups = [("grasps", segments[:-1] if thick else segments, colors[:-1] if thick else colors, 2.0)]
+    if thick and len(segments):
+        groups.append(("best", segments[-1:], colors[-1:], 6.0))
+    for name, segs, cols, width in groups:
+        if not len(segs):
+            continue
+        flat = segs.reshape(-1, 3)
         lines = o3d.geometry.LineSet(
             o3d.utility.Vector3dVector(flat), o3d.utility.Vector2iVector(np.arange(len(flat)).reshape(-1, 2))
         )
-        lines.colors = o3d.utility.Vector3dVector(np.repeat(colors, segments.shape[1], axis=0))
+        lines.colors = o3d.utility.Vector3dVector(np.repeat(cols, segs.shape[1], axis=0))
         lmat = rendering.MaterialRecord()
-        lmat.shader, lmat.line_width = "unlitLine", 2.0
-        renderer.scene.add_geometry("grasps", lines, lmat)
+        lmat.shader, lmat.line_width = "unlitLine", width
+        renderer.scene.add_geometry(name, lines, lmat)
     center, eye, up = _view(cloud, segments)
     renderer.setup_camera(45.0, center, eye, up)
     img = renderer.render_to_image()

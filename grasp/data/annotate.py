@@ -11,7 +11,7 @@ import numpy as np
 
 N_ANNOTATORS = 3
 STAGE2_ERROR = (0.06, 0.08, 0.10)  # per-annotator probability of flipping a clear-cut judgement
-STAGE1_ERROR = 0.09
+STAGE1_ERROR = 0.13  # tuned so Stage-1 kappa is near the paper's 0.65
 
 
 def randolph_kappa(yes_votes: np.ndarray, n_raters: int, n_categories: int = 2) -> float:

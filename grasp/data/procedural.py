@@ -1,0 +1,304 @@
+"""The embedded procedural TaskGrasp: generated on the user's machine, in the real on-disk format.
+
+For every object (the paper's instance counts per class: 190 objects, 75 classes):
+
+1. a part-labelled mesh of the class's shape family (:mod:`grasp.catalog`), seeded per object;
+2. a cloud fused from simulated depth views with sensor noise, xyz + rgb (:mod:`grasp.views`);
+3. 600 stable grasps from the antipodal sampler, 25 kept by farthest point sampling;
+4. Stage-1 labels: the paper's Used-For table gives the positive tasks of the class, as many
+   other tasks are sampled as negatives; three simulated annotators, majority vote;
+5. Stage-2 labels for the 25 grasps and every positive task, from the part rules of
+   :mod:`grasp.data.rules`, three annotators with independent noise, majority vote.
+
+Output (``taskgrasp/`` exactly as the release; ``synthetic/`` is a side folder the loader
+ignores: meshes, point part labels, annotator votes, the build record)::
+
+    <out>/taskgrasp/scans/<NNN_name>/{fused_pc_clean.npy, fused_grasps_clean.npy, grasps/<id>/grasp.npy}
+    <out>/taskgrasp/{task1_results.txt, task2_results.txt, misc.pkl, splits_final/...}
+    <out>/synthetic/<NNN_name>/{mesh.ply, point_parts.npy, parts.json}, stage2_votes.tsv, dataset.json
+
+Each object is built into a temporary folder and renamed when complete, so a build that is
+killed resumes where it stopped; the label files are written last, atomically.
+"""
+from __future__ import annotations
+
+import json
+import os
+import pickle
+import shutil
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from grasp.data import annotate, rules
+from grasp.data.taskgrasp import TaskGraspData
+
+VERSION = 1
+N_CANDIDATES = 600  # stable grasps sampled per object (the paper)
+N_ANNOTATED = 25  # kept by farthest point sampling and labelled (the paper)
+SAMPLER_POINTS = 4096  # the sampler sees a resampled cloud of this size
+
+
+@dataclass(frozen=True)
+class Preset:
+    name: str
+    classes: tuple[str, ...] | None  # None: all 75 classes with the paper's instance counts
+    per_class: int | None  # instances per class (None: the paper's counts)
+    candidates: int = N_CANDIDATES
+
+
+PRESETS = {
+    "default": Preset("default", None, None),
+    # a few objects of different families, for tests and quick looks
+    "tiny": Preset("tiny", ("mug.n.04", "knife.n.01", "spatula.n.01", "bottle.n.01", "tongs.n.01",
+                            "cereal_bowl.n.01"), 1, candidates=300),
+}
+
+
+def default_dir(preset: str = "default", seed: int = 0) -> Path:
+    from kg.cache import cache_dir
+
+    return cache_dir() / "data" / f"taskgrasp-procedural-v{VERSION}-{preset}-seed{seed}"
+
+
+@dataclass(frozen=True)
+class Planned:
+    name: str  # NNN_lemma, as the release names its objects
+    synset: str
+    seed: int
+    positive: tuple[str, ...]  # the class's tasks in the paper's Used-For table
+    tasks: tuple[str, ...]  # every task of the ontology
+
+
+def object_plan(preset: Preset, seed: int) -> list[Planned]:
+    """The objects to build, from the shipped ontology (classes, instance counts, Used-For)."""
+    import kg
+
+    data = kg.open().data()
+    classes = {n: x for n, x in data.nodes.items() if x.type == "class"}
+    tasks = tuple(sorted(n for n, x in data.nodes.items() if x.type == "task"))
+    chosen = preset.classes or tuple(sorted(classes))
+    rng = np.random.default_rng(seed)
+    plan, i = [], 0
+    for synset in chosen:
+        class_tasks = sorted(e.tail for e in data.edges.values()
+                             if e.relation == "used_for" and e.head == synset and e.source == "stage1")
+        k = preset.per_class or classes[synset].instance_count or 1
+        per_instance = instance_tasks(class_tasks, k, rng)
+        for j in range(k):
+            plan.append(Planned(f"{i:03d}_{synset.split('.')[0]}", synset, seed * 100_003 + i,
+                                tuple(per_instance[j]), tasks))
+            i += 1
+    return plan
+
+
+INSTANCE_TASK_SHARE = 0.35  # chance that an instance suits one of its class's tasks beyond the one it must
+
+
+def instance_tasks(class_tasks: list[str], k: int, rng: np.random.Generator) -> list[list[str]]:
+    """Split a class's Used-For tasks over its ``k`` instances: each task suits at least one
+    instance (the paper's table is the union over instances, Stage 1 "if any object in the class"),
+    each other instance with probability :data:`INSTANCE_TASK_SHARE`. The paper: about 7 suitable
+    tasks per object."""
+    out: list[list[str]] = [[] for _ in range(k)]
+    for t in class_tasks:
+        must = int(rng.integers(k))
+        for j in range(k):
+            if j == must or rng.random() < INSTANCE_TASK_SHARE:
+                out[j].append(t)
+    return out
+
+
+def held_parts(points: np.ndarray, roles: np.ndarray, pose: np.ndarray, object_length: float, role_names) -> rules.HeldParts:
+    """What a grasp holds: role shares of the cloud points inside the closing region."""
+    from grasp.geometry import DEFAULT_HAND, to_gripper_frame
+
+    local = to_gripper_frame(pose, points)
+    inside = DEFAULT_HAND.closing_region().contains(local)
+    present = frozenset(role_names[r] for r in np.unique(roles))
+    if not inside.any():  # nothing between the fingers: judge by the nearest points
+        d = np.linalg.norm(local, axis=1)
+        inside = d <= np.sort(d)[min(20, len(d) - 1)]
+    held = roles[inside]
+    share = {role_names[r]: float((held == r).mean()) for r in np.unique(held)}
+    working = np.flatnonzero(roles == role_names.index("working"))
+    if len(working):
+        dist = float(np.linalg.norm(points[working] - pose[:3, 3], axis=1).min()) / max(object_length, 1e-6)
+    else:
+        dist = 1.0
+    return rules.HeldParts(share, dist, present)
+
+
+def build_object(plan: Planned, out: Path, candidates: int) -> dict:
+    """Build one object into ``out`` (its scan and side folders); returns its label record."""
+    from grasp.catalog import make_instance
+    from grasp.sampler import sample_grasps, select
+    from grasp.views import fused_cloud
+
+    name, synset, seed = plan.name, plan.synset, plan.seed
+    rng = np.random.default_rng(seed)
+    obj = make_instance(synset, seed)
+    cloud, point_parts = fused_cloud(obj, seed=seed)
+    centred = cloud.copy()
+    centred[:, :3] -= centred[:, :3].mean(axis=0)
+    sub = rng.choice(len(centred), size=min(SAMPLER_POINTS, len(centred)), replace=False)
+    poses = np.zeros((0, 4, 4))
+    for attempt in range(3):  # hard shapes: more tries with other seeds before giving up
+        found = sample_grasps(centred[sub, :3], n=candidates, seed=seed + attempt)
+        poses = found.poses if len(found.poses) > len(poses) else poses
+        if len(poses) >= N_ANNOTATED:
+            break
+    if len(poses) < N_ANNOTATED:
+        from kg.errors import TogError
+
+        raise TogError(f"{name} ({synset}): the sampler found only {len(poses)} of the {N_ANNOTATED} grasps needed")
+    keep = select(poses, N_ANNOTATED, seed=seed)
+    chosen = poses[keep]
+
+    role_names = list(rules.ROLES)
+    roles = np.array([role_names.index(obj.part_roles[p]) for p in point_parts], dtype=np.int64)
+    length = float(np.ptp(centred[:, :3], axis=0).max())
+    held = [held_parts(centred[:, :3], roles, g, length, role_names) for g in chosen]
+
+    positive = list(plan.positive)
+    others = [t for t in plan.tasks if t not in positive]
+    negative = sorted(rng.choice(others, size=min(len(positive), len(others)), replace=False).tolist())
+    stage1 = {t: annotate.stage1_label(True, rng) for t in positive}
+    stage1.update({t: annotate.stage1_label(False, rng) for t in negative})
+    stage2, votes = {}, []
+    for t in positive:  # Stage 2 labels the grasps of every Stage-1-valid pair
+        p = np.array([rules.suitability(rules.intent(t), h) for h in held])
+        v = annotate.stage2_votes(p, rng)
+        lab = annotate.stage2_label(v)
+        for gid in range(N_ANNOTATED):
+            stage2[f"{gid}-{t}"] = int(lab[gid])
+            votes.append([name, gid, t, *map(int, v[gid])])
+
+    tmp_scan = out / "taskgrasp" / "scans" / f".{name}.tmp"
+    tmp_side = out / "synthetic" / f".{name}.tmp"
+    for d in (tmp_scan, tmp_side):
+        shutil.rmtree(d, ignore_errors=True)
+        d.mkdir(parents=True)
+    np.save(tmp_scan / "fused_pc_clean.npy", cloud.astype(np.float32))
+    np.save(tmp_scan / "fused_grasps_clean.npy", poses.astype(np.float32))
+    for gid, pose in enumerate(chosen):
+        (tmp_scan / "grasps" / str(gid)).mkdir(parents=True)
+        np.save(tmp_scan / "grasps" / str(gid) / "grasp.npy", pose)
+    import open3d as o3d
+
+    o3d.io.write_triangle_mesh(str(tmp_side / "mesh.ply"), obj.mesh)
+    np.save(tmp_side / "point_parts.npy", point_parts.astype(np.int16))
+    np.save(tmp_side / "triangle_parts.npy", np.asarray(obj.triangle_labels, dtype=np.int16))
+    record = {"name": name, "synset": synset, "seed": seed, "family": obj.family,
+              "part_names": list(obj.part_names), "part_roles": list(obj.part_roles),
+              "mean_removed": cloud[:, :3].mean(axis=0).tolist(),
+              "held": [{"share": h.share, "working_distance": h.working_distance} for h in held],
+              "stage1": stage1, "stage2": stage2, "votes": votes, "candidates": int(len(poses))}
+    (tmp_side / "parts.json").write_text(json.dumps(record), encoding="utf-8")
+    for tmp, final in ((tmp_scan, out / "taskgrasp" / "scans" / name), (tmp_side, out / "synthetic" / name)):
+        shutil.rmtree(final, ignore_errors=True)
+        os.replace(tmp, final)
+    return record
+
+
+def _build(args) -> dict:
+    plan, out, candidates = args
+    return build_object(plan, Path(out), candidates)
+
+
+def _done(out: Path, name: str) -> dict | None:
+    """The record of an object already built completely (both folders renamed into place)."""
+    side = out / "synthetic" / name / "parts.json"
+    scan = out / "taskgrasp" / "scans" / name / "grasps"
+    if side.is_file() and scan.is_dir():
+        try:
+            return json.loads(side.read_text(encoding="utf-8"))
+        except ValueError:
+            return None
+    return None
+
+
+def make(out: str | Path | None = None, preset: str = "default", seed: int = 0, workers: int | None = None,
+         progress: bool = True) -> Path:
+    """Build (or finish building) a procedural dataset; returns the folder holding ``taskgrasp/``."""
+    from tqdm import tqdm
+
+    from kg.errors import TogError
+
+    if preset not in PRESETS:
+        raise TogError(f"unknown preset {preset!r}; use one of {', '.join(PRESETS)}")
+    p = PRESETS[preset]
+    out = Path(out) if out else default_dir(preset, seed)
+    (out / "taskgrasp" / "scans").mkdir(parents=True, exist_ok=True)
+    (out / "synthetic").mkdir(parents=True, exist_ok=True)
+    plan = object_plan(p, seed)
+    records = {o.name: r for o in plan if (r := _done(out, o.name)) is not None}
+    todo = [(o, str(out), p.candidates) for o in plan if o.name not in records]
+    workers = workers or min(2, os.cpu_count() or 1)
+    bar = tqdm(total=len(plan), initial=len(records), desc="building objects", unit="obj", disable=not progress)
+    if todo:
+        if workers > 1 and len(todo) > 1:
+            with ProcessPoolExecutor(max_workers=workers) as pool:
+                for rec in pool.map(_build, todo):
+                    records[rec["name"]] = rec
+                    bar.update()
+        else:
+            for args in todo:
+                rec = _build(args)
+                records[rec["name"]] = rec
+                bar.update()
+    bar.close()
+    write_labels(out, [records[o.name] for o in plan], p, seed)
+    from grasp.data import splits, taskgrasp
+
+    data = taskgrasp.load(out)
+    for kind in ("instance", "class", "task"):
+        splits.write_splits(data, kind, folds=4, seed=seed)
+    return out
+
+
+def _atomic_text(path: Path, text: str) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def write_labels(out: Path, records: list[dict], preset: Preset, seed: int) -> None:
+    """task1/task2 results, misc.pkl and the side records, from the per-object records."""
+    t1 = [f"{r['name']}-{t}-{lab}" for r in records for t, lab in sorted(r["stage1"].items())]
+    t2 = []
+    for r in records:
+        for key, lab in sorted(r["stage2"].items(), key=lambda kv: (int(kv[0].split("-")[0]), kv[0])):
+            gid, task = key.split("-", 1)
+            t2.append(f"{r['name']}-{gid}-{task}:{lab}")
+    root = out / "taskgrasp"
+    name2wn = {r["name"]: r["synset"] for r in records}
+    wn2name = {}
+    for r in records:
+        wn2name.setdefault(r["synset"], r["synset"].split(".")[0])
+    tmp = root / ".misc.pkl.tmp"
+    with open(tmp, "wb") as fh:
+        pickle.dump((wn2name, {}, {}, name2wn), fh, protocol=4)
+    os.replace(tmp, root / "misc.pkl")
+    _atomic_text(root / "task1_results.txt", "\n".join(t1) + "\n")
+    _atomic_text(root / "task2_results.txt", "\n".join(t2) + "\n")
+    votes = ["object\tgrasp\ttask\ta1\ta2\ta3"] + ["\t".join(map(str, v)) for r in records for v in r["votes"]]
+    _atomic_text(out / "synthetic" / "stage2_votes.tsv", "\n".join(votes) + "\n")
+    _atomic_text(out / "synthetic" / "dataset.json", json.dumps({
+        "generator": "tog procedural TaskGrasp", "version": VERSION, "preset": preset.name, "seed": seed,
+        "objects": len(records), "classes": len({r["synset"] for r in records}),
+    }, indent=2))
+
+
+def ensure(data_dir: str | Path | None = None, progress: bool = True) -> TaskGraspData:
+    """The dataset at ``data_dir``; with none, the default procedural dataset (built on first use)."""
+    from grasp.data import taskgrasp
+
+    if data_dir is not None:
+        return taskgrasp.load(data_dir)
+    d = default_dir()
+    if not (d / "synthetic" / "dataset.json").is_file():
+        make(d, progress=progress)
+    return taskgrasp.load(d)

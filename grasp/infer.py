@@ -1,0 +1,197 @@
+"""Task-oriented grasping on a user's own capture: the paper's robot pipeline as one call.
+
+    load cloud -> remove the table (RANSAC) -> split objects (DBSCAN) -> pick one
+    -> sample 600 stable grasps -> keep 50 by farthest point sampling
+    -> score them for the task with a trained model -> rank
+
+The model comes from a run folder (``tog train -o DIR``). The knowledge graph may differ from
+the one the model was trained on (``--kg`` with an added class or task): the graph is rebuilt,
+every weight is reused, and the new node enters through its text embedding and its edges —
+no retraining. Poses are returned in the input frame.
+"""
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from kg.errors import TogError
+
+N_CANDIDATES = 600  # stable grasps sampled (the paper)
+N_SCORED = 50  # candidates kept by farthest point sampling and scored (the paper)
+MILLIMETRE_EXTENT = 20.0  # a capture wider than this many "metres" is almost surely in millimetres
+
+
+class InferError(TogError):
+    pass
+
+
+@dataclass
+class Inference:
+    poses: np.ndarray  # (K, 4, 4) ranked best first, input frame
+    scores: np.ndarray  # (K,) in [0, 1]
+    task: str
+    object_class: str
+    object_cloud: np.ndarray  # (M, 3+) the segmented object, input frame
+    timings: dict = field(default_factory=dict)  # seconds per stage
+    model: dict = field(default_factory=dict)  # run, kind, checkpoint, preset
+    graph: dict = field(default_factory=dict)  # variant, nodes, edges, digest, spec
+    warnings: list = field(default_factory=list)
+
+
+def default_run_dir() -> Path:
+    from kg.cache import cache_dir
+
+    return cache_dir() / "models" / "gcngrasp-default"
+
+
+def ensure_default_model(progress: bool = True) -> Path:
+    """The default model: GCNGrasp on tasks+wordnet, trained once on the embedded dataset
+    (held-out-task split, fold 0, the CPU preset) on first use."""
+    from grasp.experiments.config import RunConfig
+    from grasp.experiments.train import run
+
+    d = default_run_dir()
+    if not (d / "checkpoint.pt").is_file() or not (d / "metrics.json").is_file():
+        run(RunConfig(), d, progress=progress)
+    return d
+
+
+def load_model(run_dir: str | Path, kg_spec: str | None = None):
+    """``(model, run config, adjacency)`` from a run folder, on the graph ``kg_spec`` names
+    (default: the graph the run was trained with)."""
+    import torch
+
+    import kg
+    from grasp.experiments.config import RunConfig
+    from grasp.experiments.train import build, load_checkpoint
+
+    run_dir = Path(run_dir)
+    if not (run_dir / "config.json").is_file() or not (run_dir / "checkpoint.pt").is_file():
+        raise InferError(f"{run_dir}: not a trained run (needs config.json and checkpoint.pt; train one with `tog train -o {run_dir}`)")
+    cfg = RunConfig.from_json(json.loads((run_dir / "config.json").read_text()))
+    if cfg.model == "random":
+        raise InferError(f"{run_dir} holds the Random baseline; use a trained model")
+    spec = kg_spec if kg_spec is not None else cfg.kg
+    g = kg.open(spec)
+    adj = g.adjacency(cfg.variant.replace("+instances", ""), cfg.min_score)
+    model, _ = build(cfg, adj, cfg.seed)
+    state = load_checkpoint(run_dir / "checkpoint.pt")["model"]
+    own = model.state_dict()
+    same_graph = state.get("_extra_state", {}).get("digest") == adj.digest
+    if not same_graph:
+        if cfg.model == "sgn":
+            raise InferError("SGN learns one embedding per graph node and cannot use a changed graph; "
+                             "use a gcngrasp or sgn-we run with --kg")
+        if model.cfg.finetune_embeddings:
+            raise InferError("this run fine-tuned its node embeddings; it needs the graph it was trained on")
+        # the graph changed (an added class or task): reuse every weight, keep the new graph's
+        # node table (frozen text embeddings, identical rows for the nodes both graphs share)
+        state = {k: v for k, v in state.items() if k not in ("_extra_state", "nodes.table")}
+        state["nodes.table"] = own["nodes.table"]
+        state["_extra_state"] = own["_extra_state"]
+    try:
+        model.load_state_dict(state)
+    except RuntimeError as exc:
+        raise InferError(f"{run_dir}: checkpoint does not fit the model ({str(exc).splitlines()[0]})") from None
+    model.eval()
+    torch.set_grad_enabled(False)
+    return model, cfg, adj, g
+
+
+def resolve_names(g, task: str, obj: str, spec: str | None) -> tuple[str, str]:
+    from kg.errors import UnknownNodeError
+
+    try:
+        cls = g.resolve(obj, ("class",))
+    except UnknownNodeError as exc:
+        where = f"--kg {spec}" if spec else "--kg my.ttl"
+        raise InferError(
+            f"{exc}. To grasp a class the graph lacks, add it: `tog --kg my.ttl kg init` (once), "
+            f"`tog --kg my.ttl kg add-class {obj}`, optionally `kg link`, then run infer with {where}"
+        ) from None
+    return g.resolve(task, ("task",)), cls
+
+
+def infer(cloud, task: str, obj: str, *, run_dir: str | Path | None = None, kg_spec: str | None = None,
+          object_index: int | None = None, bbox=None, voxel: float | None = None, remove_table: bool = True,
+          scale: float = 1.0, n_candidates: int = N_CANDIDATES, n_scored: int = N_SCORED, seed: int = 0,
+          progress: bool = True) -> Inference:
+    """Run the pipeline on ``cloud``: a path (.ply, .pcd, .xyz, .npy) or an ``(N, 3|6)`` array (metres)."""
+    from grasp import scene
+    from grasp.sampler import sample_grasps, select
+
+    t = {}
+    warnings: list[str] = []
+    t0 = time.perf_counter()
+    pts = scene.load_cloud(cloud) if isinstance(cloud, (str, Path)) else scene.validate_cloud(np.asarray(cloud, float))
+    pts = pts.copy()
+    pts[:, :3] *= scale
+    extent = float(np.linalg.norm(np.ptp(pts[:, :3], axis=0)))
+    if extent > MILLIMETRE_EXTENT:
+        raise InferError(f"the capture is {extent:.0f} units across: it looks like millimetres; clouds must be in "
+                         "metres (pass --scale 0.001)")
+    t["load"] = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    run_dir = Path(run_dir) if run_dir else ensure_default_model(progress)
+    model, cfg, adj, g = load_model(run_dir, kg_spec)
+    task_name, cls = resolve_names(g, task, obj, kg_spec)
+    t["model"] = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    obj_cloud, info = scene.extract_object(pts, voxel=voxel, remove_table=remove_table, index=object_index,
+                                           bbox=bbox, seed=seed)
+    if info is not None and getattr(info, "plane", None) is None and remove_table:
+        warnings.append("no support plane found: the cloud was used as it is")
+    scene.check_object_extent(obj_cloud)
+    t["segmentation"] = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    rng = np.random.default_rng(seed)
+    sub = obj_cloud[rng.choice(len(obj_cloud), size=min(4096, len(obj_cloud)), replace=False)]
+    found = sample_grasps(sub[:, :3], n=n_candidates, seed=seed)
+    if len(found.poses) == 0:
+        raise InferError("no stable grasp found on the object (is it larger than the 0.14 m gripper opening?)")
+    if len(found.poses) < n_candidates:
+        warnings.append(f"the sampler found {len(found.poses)} of {n_candidates} grasps")
+    keep = select(found.poses, min(n_scored, len(found.poses)), seed=seed)
+    candidates = found.poses[keep]
+    t["sampling"] = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    scores = model.score(obj_cloud, candidates, task_name, cls, seed=seed)
+    t["scoring"] = time.perf_counter() - t0
+    order = np.argsort(-scores, kind="stable")
+    return Inference(
+        poses=candidates[order], scores=scores[order], task=task_name, object_class=cls, object_cloud=obj_cloud,
+        timings=t, warnings=warnings,
+        model={"run": str(run_dir), "kind": cfg.model, "preset": cfg.preset, "variant": cfg.variant},
+        graph={"variant": adj.variant, "nodes": adj.num_nodes, "edges": adj.num_edges, "digest": adj.digest,
+               "spec": kg_spec or cfg.kg or "shipped"},
+    )
+
+
+def write_outputs(res: Inference, out_dir: str | Path, render: bool = True) -> dict:
+    """``grasps.json`` (ranked poses, scores, task, class, model and graph), ``grasps.npy``, ``view.png``."""
+    from grasp.render import render_grasps
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    np.save(out / "grasps.npy", res.poses)
+    doc = {
+        "task": res.task, "object_class": res.object_class, "frame": "input",
+        "grasps": [{"rank": i + 1, "score": float(s), "pose": p.tolist()} for i, (p, s) in enumerate(zip(res.poses, res.scores))],
+        "model": res.model, "graph": res.graph, "timings_s": {k: round(v, 4) for k, v in res.timings.items()},
+        "warnings": res.warnings,
+    }
+    (out / "grasps.json").write_text(json.dumps(doc, indent=1), encoding="utf-8")
+    files = {"json": str(out / "grasps.json"), "npy": str(out / "grasps.npy")}
+    if render:
+        files["png"] = str(out / "view.png")
+        files["renderer"] = render_grasps(res.object_cloud, res.poses, out / "view.png", scores=res.scores,
+                                          highlight=0)
+    return files

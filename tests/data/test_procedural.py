@@ -1,0 +1,90 @@
+"""The embedded procedural TaskGrasp: real format, deterministic, resumable, statistics."""
+from __future__ import annotations
+
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from grasp.data import procedural, splits, stats, taskgrasp
+from grasp.data.rules import ROLES
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory) -> Path:
+    return procedural.make(tmp_path_factory.mktemp("tiny") / "ds", preset="tiny", seed=0, progress=False)
+
+
+def test_written_in_the_release_format(tiny):
+    d = taskgrasp.load(tiny)
+    assert len(d.objects) == 6 and all(o[:3].isdigit() and o[3] == "_" for o in d.objects)
+    for obj in d.objects:
+        scan = tiny / "taskgrasp" / "scans" / obj
+        pc = np.load(scan / "fused_pc_clean.npy")
+        assert pc.shape[1] == 6 and 3000 <= len(pc) <= 25000 and np.isfinite(pc).all()
+        assert np.load(scan / "fused_grasps_clean.npy").shape[1:] == (4, 4)
+        assert d.grasps(obj).shape == (25, 4, 4)
+        side = tiny / "synthetic" / obj
+        assert (side / "mesh.ply").is_file() and len(np.load(side / "point_parts.npy")) == len(pc)
+    # grasps are in the mean-centred frame: near the centred cloud
+    obj = d.objects[0]
+    assert np.abs(d.grasps(obj)[:, :3, 3]).max() < 0.4
+    for kind in ("instance", "class", "task"):
+        assert len(splits.read_splits(d, kind)) == 4
+
+
+def test_labels_follow_the_part_rules(tiny):
+    import json
+
+    d = taskgrasp.load(tiny)
+    rec = json.loads((tiny / "synthetic" / "000_mug" / "parts.json").read_text())
+    assert set(rec["part_roles"]) <= set(ROLES)
+    # majority labels agree with the noiseless rule on most clear-cut grasps
+    from grasp.data import rules
+
+    agree = n = 0
+    for key, lab in rec["stage2"].items():
+        gid, task = key.split("-", 1)
+        h = rec["held"][int(gid)]
+        p = rules.suitability(rules.intent(task), rules.HeldParts(h["share"], h["working_distance"],
+                                                                  frozenset(rec["part_roles"])))
+        if p in (0.0, 1.0):
+            n += 1
+            agree += (lab == 1) == (p == 1.0)
+    assert n > 50 and agree / n > 0.9
+
+
+def test_statistics(tiny):
+    s = stats.compute(taskgrasp.load(tiny))
+    assert s["objects"] == 6 and s["grasps"] == 150
+    assert 0.3 < s["kappa_stage2"] < 0.9 and 0.3 < s["kappa_stage1"] < 0.95
+    assert s["task_agreement"]["min"] <= s["task_agreement"]["median"] <= s["task_agreement"]["max"]
+    png = stats.histogram(s, tiny / "hist.png")
+    assert png.stat().st_size > 1000
+
+
+def _labels(root: Path) -> tuple[str, str]:
+    return ((root / "taskgrasp" / "task1_results.txt").read_text(), (root / "taskgrasp" / "task2_results.txt").read_text())
+
+
+def test_kill_9_then_resume_gives_the_same_dataset(tiny, tmp_path):
+    out = tmp_path / "ds"
+    cmd = [sys.executable, "-m", "cli.main", "data", "make", "--preset", "tiny", "--out", str(out), "--quiet", "--workers", "1"]
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 120
+    while time.time() < deadline and len(list((out / "synthetic").glob("*/parts.json"))) < 2:
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert not (out / "taskgrasp" / "task2_results.txt").exists()
+    r = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr[-1500:]
+    assert _labels(out) == _labels(tiny)  # deterministic, and the resumed build equals a clean one
+    assert not list((out / "taskgrasp" / "scans").glob(".*.tmp"))

@@ -1,0 +1,111 @@
+"""`tog infer` on generated captures: a synthetic object on a table plane in a random pose."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from grasp.catalog import make_instance
+from grasp.views import fused_cloud
+
+ROOT = Path(__file__).resolve().parents[2]
+TOG = [sys.executable, "-m", "cli.main"]
+
+
+def tog(*args):
+    return subprocess.run(TOG + [str(a) for a in args], cwd=ROOT, capture_output=True, text=True)
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory) -> Path:
+    from grasp.data import procedural
+    from grasp.experiments.config import RunConfig
+    from grasp.experiments.train import run
+
+    base = tmp_path_factory.mktemp("infer")
+    data = procedural.make(base / "ds", preset="tiny", progress=False)
+    out = base / "run"
+    run(RunConfig(model="gcngrasp", preset="tiny", split="instance", epochs=1, batch_size=8, train_samples=32,
+                  data=str(data)), out, progress=False)
+    return out
+
+
+def scene(path: Path, synset="mug.n.04", seed=7, millimetres=False) -> tuple[Path, np.ndarray]:
+    """An object on a 0.6 m table plane, turned and moved at random; returns the file and the pose."""
+    rng = np.random.default_rng(seed)
+    cloud, _ = fused_cloud(make_instance(synset, seed), seed=seed)
+    a = rng.uniform(0, 2 * np.pi)
+    R = np.array([[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0], [0, 0, 1]])
+    t = np.array([rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2), 0.0])
+    obj = cloud[:, :3] @ R.T + t
+    table = np.c_[rng.uniform(-0.3, 0.3, (6000, 2)), rng.normal(0, 0.0008, 6000)] + [t[0], t[1], 0]
+    pts = np.concatenate([obj, table])
+    rgb = np.concatenate([cloud[:, 3:], np.full((6000, 3), 120.0)])
+    if millimetres:
+        pts = pts * 1000
+    np.save(path, np.c_[pts, rgb])
+    return path, np.eye(4)
+
+
+def test_infer_end_to_end(trained, tmp_path):
+    cloud, _ = scene(tmp_path / "scene.npy")
+    out = tmp_path / "out"
+    r = tog("infer", cloud, "--task", "pour", "--object", "mug", "--checkpoint", trained, "-o", out, "--quiet",
+            "-n", "200", "--keep", "30")
+    assert r.returncode == 0, r.stderr[-2000:]
+    doc = json.loads((out / "grasps.json").read_text())
+    assert doc["task"] == "pour" and doc["object_class"] == "mug.n.04" and doc["frame"] == "input"
+    scores = [g["score"] for g in doc["grasps"]]
+    assert len(scores) == 30 and scores == sorted(scores, reverse=True)
+    poses = np.load(out / "grasps.npy")
+    assert poses.shape == (30, 4, 4)
+    pts = np.load(cloud)[:, :3]
+    obj = pts[pts[:, 2] > 0.01]
+    # every grasp sits on the object in the input frame (not on the table, not at the origin)
+    d = np.linalg.norm(obj[None, :, :] - poses[:, None, :3, 3], axis=-1).min(axis=1)
+    assert d.max() < 0.08
+    assert (out / "view.png").stat().st_size > 5000
+    assert doc["graph"]["nodes"] == 155 and set(doc["timings_s"]) >= {"load", "segmentation", "sampling", "scoring"}
+
+
+def test_bad_input_is_one_clear_line(trained, tmp_path):
+    empty = tmp_path / "empty.npy"
+    np.save(empty, np.zeros((0, 3)))
+    nan = tmp_path / "nan.npy"
+    arr = np.random.default_rng(0).normal(size=(500, 3)) * 0.05
+    arr[3] = np.nan
+    np.save(nan, arr)
+    flat = tmp_path / "flat.npy"
+    np.save(flat, np.c_[np.random.default_rng(0).uniform(-0.3, 0.3, (3000, 2)), np.zeros(3000)])
+    mm, _ = scene(tmp_path / "mm.npy", millimetres=True)
+    ok, _ = scene(tmp_path / "ok.npy")
+    cases = [
+        ([empty, "--task", "pour", "--object", "mug"], "empty"),
+        ([nan, "--task", "pour", "--object", "mug"], "NaN"),
+        ([flat, "--task", "pour", "--object", "mug"], ""),
+        ([mm, "--task", "pour", "--object", "mug"], "millimetres"),
+        ([ok, "--task", "teleport", "--object", "mug"], "unknown task"),
+        ([ok, "--task", "pour", "--object", "corkscrew"], "kg add-class corkscrew"),
+    ]
+    for args, expected in cases:
+        r = tog("infer", *args, "--checkpoint", trained, "-o", tmp_path / "o", "--quiet", "--no-render")
+        assert r.returncode != 0, args
+        assert expected.lower() in r.stderr.lower(), (args, r.stderr)
+        assert "Traceback" not in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+
+
+def test_an_added_class_works_without_retraining(trained, tmp_path):
+    my = tmp_path / "my.ttl"
+    assert tog("--kg", my, "kg", "init").returncode == 0
+    r = tog("--kg", my, "kg", "add-class", "beaker.n.02")
+    assert r.returncode == 0, r.stderr
+    cloud, _ = scene(tmp_path / "scene.npy", synset="cup.n.01")
+    r = tog("--kg", my, "infer", cloud, "--task", "pour", "--object", "beaker.n.02", "--checkpoint", trained,
+            "-o", tmp_path / "out", "--quiet", "-n", "150", "--keep", "20", "--no-render")
+    assert r.returncode == 0, r.stderr[-2000:]
+    doc = json.loads((tmp_path / "out" / "grasps.json").read_text())
+    assert doc["object_class"] == "beaker.n.02" and doc["graph"]["nodes"] == 156
