@@ -1,6 +1,7 @@
 """Quality and coverage of sampled grasps, checked against the synthetic objects' meshes.
 
     python bench/grasp_quality.py [--kinds mug,knife,spatula,pan] [--seeds 0,1] [-o result.json]
+    python bench/grasp_quality.py --kinds mug.n.04,saucepan.n.01 --seeds 0   # grasp.catalog classes
 
 For each object: sample 600 grasps on a 4096-point cloud, check each against the MESH
 (collision-free, antipodal; see grasp/mesh_checks.py) and report, per part, the share of grasps
@@ -24,8 +25,18 @@ from grasp.sampler import sample_grasps, select  # noqa: E402
 from grasp.synthetic import KINDS, make_object, part_areas, sample_cloud  # noqa: E402
 
 
+def build(kind: str, seed: int):
+    """``(mesh, triangle labels, part names)`` of a synthetic kind or of a ``grasp.catalog`` synset."""
+    if kind in KINDS:
+        return make_object(kind, seed=seed)
+    from grasp.catalog import make_instance
+
+    obj = make_instance(kind, seed)
+    return obj.mesh, obj.triangle_labels, list(obj.part_names)
+
+
 def evaluate(kind: str, seed: int, n: int, points: int, noise: float) -> dict:
-    mesh, labels, names = make_object(kind, seed=seed)
+    mesh, labels, names = build(kind, seed)
     pts, _ = sample_cloud(mesh, points, seed=seed, noise=noise)
     res = sample_grasps(pts, n=n, seed=seed)
     check = MeshChecker(mesh, labels, n_surface=100_000, seed=seed).check(res.poses)

@@ -1,8 +1,9 @@
 """Antipodal 6-DOF grasp sampling on object point clouds (GPD / agile_grasp style), vectorised.
 
 Seeds are surface points, the first ones spread out by farthest point sampling, the later ones
-drawn preferably next to seeds that gave grasps (adaptive: a pan's wide body stops eating the
-seed budget once its handle and rim are known to work). Seeds are processed in batches; every
+drawn preferably next to seeds that gave grasps, the least crowded by successful seeds first
+(adaptive: a pan's wide body stops eating the seed budget once its handle and rim are known to
+work, and a small handle is not drowned by the body's many successes). Seeds are processed in batches; every
 numpy call works on all hands of a batch at once (flat, hand-after-hand arrays of the points
 each hand sees, reduced per hand with ``ufunc.reduceat``):
 
@@ -18,7 +19,10 @@ each hand sees, reduced per hand with ``ufunc.reduceat``):
    pushed along the approach as deep as fingers and palm stay free of points (the approach
    corridor behind the hand must be free too), via a per-hand histogram of the nearest point
    per 2 mm lateral bin and sliding-window minima; the deepest placement that still has the
-   seed between the jaws is kept;
+   seed between the jaws is kept, and also shallower copies with the finger tips
+   ``SamplerConfig.shallow_tips`` past the seed (collision-free too): where the deepest hand
+   closes on a body behind a thin part (a mug handle, a rim), these hold the thin part alone;
+   only the closing-region points near each jaw's extreme are gathered for the next step;
 4. **antipodal** (on the contact *patch*, not single points): the closing region grown by the
    collision margin (a surface clipped by the jaw's edge counts) gives each jaw's first-touch
    points; normals are re-fitted on each point's own surface layer (thin walls and blades);
@@ -101,6 +105,7 @@ class SamplerConfig:
     edge_agreement: float = 0.0  # neighbour normals must agree this much to be trusted (0: off)
     min_cone_fraction: float = 0.0  # of each jaw's trusted band points inside the cone
     align_jaws: bool = True  # turn the closing axis onto the contact normals before the final test
+    shallow_tips: tuple[float, ...] = (0.015, 0.03)  # also test hands with the tips this far past the seed
 
     def __post_init__(self) -> None:
         if self.n_orientations < 1 or self.min_contacts < 1 or self.min_support < 1:
@@ -258,34 +263,25 @@ def _seg_sum(v, starts):
 class _Hands:
     """The points seen by ``H`` hands, flat, hand after hand (every hand sees at least one).
 
-    X, Y, Z: ``(T,) float32`` approach, closing, height coordinates relative to the hand's seed; N:
-    ``(3, T) float32`` normals in the hand frame; zin: ``(T,) bool`` inside the finger height
-    (``|z| <= hand_height / 2``; every point lies within the height grown by the margin);
-    trusted: ``(T,) bool`` normals not on a sharp edge; starts ``(H,)``, hid ``(T,)``.
+    X, Y: ``(T,) float32`` approach and closing coordinates relative to the hand's seed; starts
+    ``(H,)``, hid ``(T,)``. What only the antipodal test needs (height z, normals in the hand frame,
+    trust) is gathered for the few elements that need it: ``take_z(el) -> (k,)`` and
+    ``take(el) -> (N (3, k), trusted (k,))``.
     """
 
     X: np.ndarray
     Y: np.ndarray
-    Z: np.ndarray
-    N: np.ndarray
-    zin: np.ndarray
-    trusted: np.ndarray
     starts: np.ndarray
     hid: np.ndarray
+    gather: object
+    take_z: object
 
     @property
     def n_hands(self) -> int:
         return len(self.starts)
 
-    def subset(self, keep: np.ndarray) -> tuple["_Hands", np.ndarray]:
-        """The hands ``keep`` ``(H,) bool`` only, and the element indices taken ``(T',)``."""
-        h = np.flatnonzero(keep)
-        ends = np.append(self.starts[1:], len(self.X))
-        counts = (ends - self.starts)[h]
-        starts, hid = _segments(counts)
-        el = np.repeat(self.starts[h] - starts, counts) + np.arange(int(counts.sum()))
-        sub = _Hands(self.X[el], self.Y[el], self.Z[el], self.N[:, el], self.zin[el], self.trusted[el], starts, hid)
-        return sub, el
+    def take(self, el: np.ndarray):
+        return self.gather(el)
 
 
 class _Placer:
@@ -330,19 +326,19 @@ class _Placer:
         H, nb, cfg = hands.n_hands, self.n_bins, self.cfg
         # bins 1..nb are real; 0 and nb + 1 collect the points beyond the search range
         u = np.clip((hands.Y + _F(self.y_max + cfg.bin_size)) * _F(1.0 / cfg.bin_size), 0, nb + 1).astype(np.int32)
-        key = hands.hid.astype(np.int32) * np.int32(nb + 2) + u
+        u += hands.hid.astype(np.int32) * np.int32(nb + 2)
         hist = np.full(H * (nb + 2), _BIG, np.float32)
-        np.minimum.at(hist, key, hands.X)
+        np.minimum.at(hist, u, hands.X)
         table = [hist.reshape(H, nb + 2)[:, 1 : nb + 1]]
         for lev in range(1, self.levels + 1):
             s = 1 << (lev - 1)
             table.append(np.minimum(table[-1][:, :-s], table[-1][:, s:]))
         min_c = self._window_min(table, self.win_c)
         min_f = np.minimum(self._window_min(table, self.win_f[0]), self._window_min(table, self.win_f[1]))
-        depth = self.depth(min_c.astype(float), min_f.astype(float))
-        feasible = depth >= -self.hand.tip_x
+        depth = self.depth(min_c, min_f)
+        feasible = depth >= _F(-self.hand.tip_x)
         # deepest placement; among equally deep ones the most central
-        score = np.where(feasible, depth - 1e-4 * np.abs(self.offsets), -np.inf)
+        score = np.where(feasible, depth - _F(1e-4) * np.abs(self.offsets).astype(np.float32), -np.inf)
         best = np.argmax(score, axis=1)
         out = self.offsets[best].astype(float)
         out[~feasible[np.arange(H), best]] = np.nan
@@ -351,101 +347,142 @@ class _Placer:
     def depth(self, min_c: np.ndarray, min_f: np.ndarray) -> np.ndarray:
         """Deepest hand-origin x such that palm face and finger tips stay before the points."""
         m = self.cfg.margin
-        return np.minimum(min_c - self.hand.palm_x - m, min_f - self.hand.tip_x - m)
+        return np.minimum(min_c - _F(self.hand.palm_x + m), min_f - _F(self.hand.tip_x + m))
 
     def place(self, hands: _Hands, yc: np.ndarray):
         """Exact placement for one lateral offset per hand ``yc`` ``(H,)``: returns the hand depth
-        ``(H,)``, lateral coordinates relative to the jaws' centre ``(T,)`` and the points in the
-        closing region grown by the margin (the contact candidates) ``(T,) bool``."""
+        ``(H,) float``, lateral coordinates relative to the jaws' centre ``(T,) float32`` and
+        ``(T,) bool`` outside the closing lane (the closing region, grown by the margin, is the
+        rest up to ``depth + tip_x + margin``)."""
         rel = hands.Y - yc.astype(np.float32)[hands.hid]
         ar = np.abs(rel)
         out_c = ar >= _F(self.inner)
-        in_f = out_c & (ar <= _F(self.outer))
-        min_c = _seg_min(hands.X + _BIG * out_c, hands.starts).astype(float)
-        min_f = _seg_min(hands.X + _BIG * ~in_f, hands.starts).astype(float)
-        depth = self.depth(min_c, min_f)
-        reach = (depth + self.hand.tip_x + self.cfg.margin).astype(np.float32)
-        cand = ~out_c & (hands.X <= reach[hands.hid])
-        return depth, rel, cand
+        min_c = _seg_min(np.where(out_c, _BIG, hands.X), hands.starts)
+        min_f = _seg_min(np.where(out_c & (ar <= _F(self.outer)), hands.X, _BIG), hands.starts)
+        return self.depth(min_c, min_f).astype(float), rel, out_c
 
 
-def _antipodal(hands: _Hands, rel, cand, depth, cfg: SamplerConfig, hand: HandGeometry):
-    """Antipodal test on the contact patches of ``H`` placed hands.
-
-    rel: ``(T,) float32`` lateral coordinates relative to the jaws' centre; cand: ``(T,) bool``
-    contact candidates (closing region grown by the margin); depth: ``(H,)`` hand depths.
+def _antipodal(X, rel, Z, N, trusted, lo, hi, starts, hid, cfg: SamplerConfig):
+    """Antipodal test on the contact patches of hands whose closing-region points (grown by the
+    collision margin) are given flat, hand after hand: ``X, rel, Z (T,) float32`` approach, lateral
+    (relative to the jaws' centre) and height coordinates, ``N (3, T)`` normals in the hand frame,
+    ``trusted (T,) bool``; segments ``starts (H,)``, ``hid (T,)``.
     Returns ``ok (H,) bool``, ``quality (H,) float`` and ``target (H, 3) float``, the mean contact
     normal (hand frame, signed towards +y) that the closing axis should be aligned with.
     """
-    st, hid = hands.starts, hands.hid
+    st = starts
     cos_mu = np.cos(np.radians(cfg.friction_deg))
-    off = _BIG * ~cand
-    lo = _seg_min(rel + off, st)[hid]
-    hi = _seg_max(rel - off, st)[hid]
-    left = cand & (rel <= lo + _F(cfg.contact_band))
-    right = cand & (rel >= hi - _F(cfg.contact_band))
-    ny = hands.N[1]
+    left = rel <= lo + _F(cfg.contact_band)
+    right = rel >= hi - _F(cfg.contact_band)
+    ny = N[1]
     align = np.abs(ny)
-    cone = (align >= _F(cos_mu)) & hands.trusted
+    cone = (align >= _F(cos_mu)) & trusted
     gl, gr = left & cone, right & cone
     n_l, n_r = _seg_count(gl, st), _seg_count(gr, st)
-    r_l, r_r = _seg_count(left & hands.trusted, st), _seg_count(right & hands.trusted, st)
+    r_l, r_r = _seg_count(left & trusted, st), _seg_count(right & trusted, st)
     ok = (n_l >= cfg.min_contacts) & (n_r >= cfg.min_contacts)
     ok &= (n_l >= cfg.min_cone_fraction * r_l) & (n_r >= cfg.min_cone_fraction * r_r)
     # first touch: the points right at each jaw's extreme must be trusted and inside the cone
-    tl = cand & (rel <= lo + _F(cfg.first_touch))
-    tr = cand & (rel >= hi - _F(cfg.first_touch))
-    cone_t = (align >= _F(np.cos(np.radians(cfg.first_touch_deg)))) & hands.trusted
+    tl = rel <= lo + _F(cfg.first_touch)
+    tr = rel >= hi - _F(cfg.first_touch)
+    cone_t = (align >= _F(np.cos(np.radians(cfg.first_touch_deg)))) & trusted
     ok &= _seg_count(tl & cone_t, st) >= cfg.first_touch_fraction * _seg_count(tl, st)
     ok &= _seg_count(tr & cone_t, st) >= cfg.first_touch_fraction * _seg_count(tr, st)
     with np.errstate(invalid="ignore", divide="ignore"):
-        c_l = np.stack([_seg_sum(w * gl, st) / n_l for w in (hands.X, rel, hands.Z)], axis=1)
-        c_r = np.stack([_seg_sum(w * gr, st) / n_r for w in (hands.X, rel, hands.Z)], axis=1)
+        c_l = np.stack([_seg_sum(w * gl, st) / n_l for w in (X, rel, Z)], axis=1)
+        c_r = np.stack([_seg_sum(w * gr, st) / n_r for w in (X, rel, Z)], axis=1)
         v = c_r - c_l
         width = v[:, 1]
         line_ok = (width <= 2 * cfg.contact_band) | (width / np.linalg.norm(v, axis=1) >= cos_mu)
         ok &= line_ok
-        score = np.clip((align - _F(cos_mu)) / _F(1.0 - cos_mu), 0.0, 1.0) * hands.trusted
+        score = np.clip((align - _F(cos_mu)) / _F(1.0 - cos_mu), 0.0, 1.0) * trusted
         q_l = _seg_sum(score * left, st) / np.maximum(r_l, 1)
         q_r = _seg_sum(score * right, st) / np.maximum(r_r, 1)
         sign = np.sign(ny) * (gl | gr)
-        target = np.stack([_seg_sum(hands.N[i] * sign, st) for i in range(3)], axis=1)
+        target = np.stack([_seg_sum(N[i] * sign, st) for i in range(3)], axis=1)
         target /= np.maximum(np.linalg.norm(target, axis=1, keepdims=True), 1e-12)
     return ok, np.nan_to_num(np.minimum(q_l, q_r)), target
 
 
-def _evaluate(hands: _Hands, placer: _Placer, cfg: SamplerConfig, hand: HandGeometry, clock, recentre: bool):
-    """Place and test all hands. Returns ``ok (H,) bool``, ``depth (H,)``, ``yc (H,)`` (hand origin
-    = seed + depth x + yc y), ``quality (H,)`` and ``target (H, 3)`` (see :func:`_antipodal`)."""
-    H = hands.n_hands
-    ok, quality, target = np.zeros(H, bool), np.zeros(H), np.zeros((H, 3))
+def _evaluate(hands: _Hands, placer: _Placer, cfg: SamplerConfig, hand: HandGeometry, clock, recentre: bool, max_depth=None, tips=()):
+    """Place and test all hands; a hand is pushed as deep as it stays collision-free (at most
+    ``max_depth`` ``(H,)`` when given), and, for each finger-tip position ``t`` of ``tips`` (metres
+    past the seed along the approach) shallower than that, also tested at that depth: a
+    shallower hand is collision-free too, and its closing region may hold only a thin part (a
+    handle in front of a body, a rim) where the deepest one closes on what lies behind.
+
+    Returns per tested variant ``V``: ``owner (V,) int`` (the hand), ``ok (V,) bool``, ``depth
+    (V,)``, ``yc (V,)`` (hand origin = seed + depth x + yc y), ``quality (V,)``, ``target (V, 3)``
+    (see :func:`_antipodal`) and ``shallow (V,) bool`` (a tips variant)."""
+    H, X, hid, st = hands.n_hands, hands.X, hands.hid, hands.starts
+    tip, m = hand.tip_x, cfg.margin
     yc = placer.best_offsets(hands)
     live = ~np.isnan(yc)
     yc = np.nan_to_num(yc)
-    depth, rel, cand = placer.place(hands, yc)
+    depth, rel, out_c = placer.place(hands, yc)
+    if max_depth is not None:
+        depth = np.minimum(depth, max_depth)
     if recentre:  # centre the jaws on what they hold; keep it if still free and holding as much
-        off = _BIG * ~cand
-        mid = yc + 0.5 * (_seg_min(rel + off, hands.starts) + _seg_max(rel - off, hands.starts))
+        Z = hands.take_z(np.arange(len(X)))
+        zin = np.abs(Z) <= _F(hand.hand_height / 2.0)
+        cand = ~out_c & (X <= (depth + tip + m).astype(np.float32)[hid])
+        off = np.where(cand, _F(0), _BIG)
+        mid = yc + 0.5 * (_seg_min(rel + off, st) + _seg_max(rel - off, st))
         lim = placer.inner - 0.004
         mid = np.clip(np.where(np.abs(mid - yc) < 1.0, mid, yc), -lim, lim)
-        depth2, rel2, cand2 = placer.place(hands, mid)
-        held = _seg_count(cand & hands.zin, hands.starts)
-        better = (depth2 >= -hand.tip_x) & (_seg_count(cand2 & hands.zin, hands.starts) >= held)
+        depth2, rel2, out_c2 = placer.place(hands, mid)
+        if max_depth is not None:
+            depth2 = np.minimum(depth2, max_depth)
+        cand2 = ~out_c2 & (X <= (depth2 + tip + m).astype(np.float32)[hid])
+        held = _seg_count(cand & zin, st)
+        better = (depth2 >= -tip) & (_seg_count(cand2 & zin, st) >= held)
         yc, depth = np.where(better, mid, yc), np.where(better, depth2, depth)
-        b = better[hands.hid]
-        rel, cand = np.where(b, rel2, rel), np.where(b, cand2, cand)
-    inside = cand & hands.zin & (hands.X <= (depth + hand.tip_x).astype(np.float32)[hands.hid])
-    good = live & (depth >= -hand.tip_x) & (_seg_count(inside, hands.starts) >= cfg.min_support)
+        b = better[hid]
+        rel, out_c = np.where(b, rel2, rel), np.where(b, out_c2, out_c)
+    live &= depth >= -tip
+    # variants: (owner hands, depth) sets; their closing-region elements, compacted
+    sets = [(np.flatnonzero(live), depth[live])]
+    for t in tips:
+        d_s = t - tip
+        own = np.flatnonzero(live & (depth > d_s + 0.004))
+        sets.append((own, np.full(len(own), d_s)))
+    els, vids, off_v = [], [], 0
+    for own, d in sets:
+        reach = np.full(H, -_BIG, np.float32)
+        reach[own] = d + tip + m
+        el = np.flatnonzero(~out_c & (X <= reach[hid]))
+        vmap = np.full(H, -1, np.int64)
+        vmap[own] = off_v + np.arange(len(own))
+        els.append(el)
+        vids.append(vmap[hid[el]])
+        off_v += len(own)
+    owner = np.concatenate([s[0] for s in sets])
+    dv = np.concatenate([s[1] for s in sets]).astype(float)
+    shallow = np.arange(len(owner)) >= len(sets[0][0])
+    el, vid = np.concatenate(els), np.concatenate(vids)
+    V = len(owner)
+    Z = hands.take_z(el)
+    inside = (np.abs(Z) <= _F(hand.hand_height / 2.0)) & (X[el] <= (dv + tip).astype(np.float32)[vid])
+    good = np.bincount(vid, weights=inside, minlength=V) >= cfg.min_support
     clock.lap("collision")
-    if good.mean() > 0.6:  # test them all rather than copy most of the points
-        ok, quality, target = _antipodal(hands, rel, cand, depth, cfg, hand)
-        ok &= good
-    elif good.any():
-        sub, el = hands.subset(good)
-        ok_g, q_g, t_g = _antipodal(sub, rel[el], cand[el], depth[good], cfg, hand)
+    ok, quality, target = np.zeros(V, bool), np.zeros(V), np.zeros((V, 3))
+    if good.any():  # only the points near each jaw's extreme matter from here on
+        k = good[vid]
+        el, vid, Z = el[k], vid[k], Z[k]
+        gid = np.cumsum(good) - 1
+        sub = gid[vid]
+        starts, _ = _segments(np.bincount(sub, minlength=int(good.sum())))
+        r = rel[el]
+        lo, hi = _seg_min(r, starts)[sub], _seg_max(r, starts)[sub]
+        band = _F(max(cfg.contact_band, cfg.first_touch))
+        k = (r <= lo + band) | (r >= hi - band)
+        el, sub, Z, r, lo, hi = el[k], sub[k], Z[k], r[k], lo[k], hi[k]
+        starts, _ = _segments(np.bincount(sub, minlength=int(good.sum())))
+        N, tr = hands.take(el)
+        ok_g, q_g, t_g = _antipodal(X[el], r, Z, N, tr, lo, hi, starts, sub, cfg)
         ok[good], quality[good], target[good] = ok_g, q_g, t_g
     clock.lap("antipodal")
-    return ok, depth, yc, quality, target
+    return owner, ok, dv, yc[owner], quality, target, shallow
 
 
 def _align(axes: np.ndarray, target: np.ndarray) -> np.ndarray:
@@ -483,41 +520,59 @@ class _Clock:
 
 
 class _Cloud:
-    """The cloud with what every stage needs (points, normals, trust, squared norms)."""
+    """The cloud with what every stage needs (points, normals, trust), float32 copies."""
 
     def __init__(self, pts, normals, trusted, hand: HandGeometry, cfg: SamplerConfig, reach: tuple[float, float]):
         self.pts, self.normals, self.trusted = pts, normals, trusted
         self.pts32 = pts.astype(np.float32)
+        self.nrm32 = normals.astype(np.float32)
         self.slab_half = hand.hand_height / 2.0 + cfg.margin
         self.half_h = hand.hand_height / 2.0
         self.corridor2 = cfg.corridor**2
         self.x_reach, self.y_reach = reach  # no placement can involve points beyond these
 
-    def slab_pairs(self, origin: np.ndarray, height: np.ndarray):
-        """Points within the grown finger height of each frame ``(G, 3)`` and within the corridor
-        of its ``origin`` ``(G, 3)``: ``(group ids (M,), point ids (M,), offsets d (M, 3), z (M,))``."""
-        z = height.astype(np.float32) @ self.pts32.T
+    def slab_pairs(self, origin: np.ndarray, height: np.ndarray, U: np.ndarray, V: np.ndarray):
+        """Points within the grown finger height of each frame and within the corridor of its
+        ``origin`` ``(G, 3)``; ``height, U, V`` ``(G, 3)`` are the frames' axes. Returns ``(group
+        ids (M,), point ids (M,), u (M,), v (M,), z (M,))``, float32 coordinates, group-major."""
+        P, o32 = self.pts32, origin.astype(np.float32)
+        z = height.astype(np.float32) @ P.T
         z -= np.einsum("gi,gi->g", height, origin).astype(np.float32)[:, None]
         g, p = np.nonzero(np.abs(z) <= _F(self.slab_half))
-        d = self.pts[p] - origin[g]
-        far = np.einsum("mi,mi->m", d, d) > self.corridor2
+        d = P[p] - o32[g]
         z = z[g, p]
-        if far.any():
-            k = ~far
-            g, p, d, z = g[k], p[k], d[k], z[k]
-        return g, p, d, z
+        keep = np.einsum("mi,mi->m", d, d) <= _F(self.corridor2)
+        if not keep.all():
+            g, p, d, z = g[keep], p[keep], d[keep], z[keep]
+        u = np.einsum("mi,mi->m", d, U.astype(np.float32)[g])
+        v = np.einsum("mi,mi->m", d, V.astype(np.float32)[g])
+        return g, p, u, v, z
 
-    def hands(self, origin: np.ndarray, axes: np.ndarray) -> _Hands:
-        """Hands with their own frames ``axes`` ``(K, 3, 3)`` (rows x, y, z) at ``origin`` ``(K, 3)``."""
-        g, p, d, z = self.slab_pairs(origin, axes[:, 2])
-        X = np.einsum("mi,mi->m", d, axes[g, 0])
-        Y = np.einsum("mi,mi->m", d, axes[g, 1])
-        k = (X <= self.x_reach) & (np.abs(Y) <= self.y_reach)  # the rest cannot matter
-        g, p, X, Y, z = g[k], p[k], X[k].astype(np.float32), Y[k].astype(np.float32), z[k]
-        counts = np.bincount(g, minlength=len(origin))
-        starts, _ = _segments(counts)
-        N = np.einsum("mi,mki->km", self.normals[p], axes[g]).astype(np.float32)
-        return _Hands(X, Y, z, N, np.abs(z) <= _F(self.half_h), self.trusted[p], starts, g)
+    def hands(self, origin: np.ndarray, axes: np.ndarray, chunk: int = 256) -> _Hands:
+        """Hands with their own frames ``axes`` ``(K, 3, 3)`` (rows x, y, z) at ``origin`` ``(K, 3)``
+        (dense float32 projections of the whole cloud, in chunks of hands)."""
+        P = self.pts32
+        A = axes.astype(np.float32)
+        o32 = origin.astype(np.float32)
+        ks, ps, Xs, Ys, Zs = [], [], [], [], []
+        for s in range(0, len(origin), chunk):
+            a, o = A[s : s + chunk], o32[s : s + chunk]
+            off = np.einsum("kji,ki->kj", a, o)  # (k, 3) origin in each frame
+            Zk = a[:, 2] @ P.T - off[:, 2:3]
+            Xk = a[:, 0] @ P.T - off[:, 0:1]
+            Yk = a[:, 1] @ P.T - off[:, 1:2]
+            mask = (np.abs(Zk) <= _F(self.slab_half)) & (Xk <= _F(self.x_reach)) & (np.abs(Yk) <= _F(self.y_reach))
+            mask &= Xk * Xk + Yk * Yk + Zk * Zk <= _F(self.corridor2)
+            k, p = np.nonzero(mask)
+            ks.append(k + s), ps.append(p), Xs.append(Xk[k, p]), Ys.append(Yk[k, p]), Zs.append(Zk[k, p])
+        g, p, X, Y, Z = (np.concatenate(x) for x in (ks, ps, Xs, Ys, Zs))
+        starts, _ = _segments(np.bincount(g, minlength=len(origin)))
+        nrm, tr = self.nrm32, self.trusted
+
+        def gather(el):
+            return np.einsum("ei,eji->je", nrm[p[el]], A[g[el]]), tr[p[el]]
+
+        return _Hands(X, Y, starts, g, gather, Z.__getitem__)
 
 
 def _family_frames(n, b, a, names):
@@ -534,6 +589,7 @@ class _Seeds:
 
     def __init__(self, pts: np.ndarray, n_spread: int, budget: int, rng: np.random.Generator):
         self.pts, self.budget = pts, budget
+        self.crowd_radius = 0.02
         n_spread = min(n_spread, budget)
         self.spread = farthest_point_order(pts, n_spread, int(rng.integers(len(pts))))
         rest = np.ones(len(pts), bool)
@@ -556,7 +612,12 @@ class _Seeds:
                 tried = np.concatenate(self.tried)
                 good = np.concatenate(self.success)
                 _, j = cKDTree(self.pts[tried]).query(self.pts[self.rest], k=1)
-                self.rest = self.rest[np.argsort(~good[j], kind="stable")]
+                # next to a successful seed first, the least covered (thin parts, small handles) first
+                ok_pts = self.pts[tried[good]]
+                crowd = np.zeros(len(self.rest))
+                if len(ok_pts):
+                    crowd = cKDTree(ok_pts).query_ball_point(self.pts[self.rest], self.crowd_radius, return_length=True)
+                self.rest = self.rest[np.lexsort((crowd, ~good[j]))]
             out, self.rest = self.rest[:k], self.rest[k:]
         self.n_tried += len(out)
         return out
@@ -643,25 +704,26 @@ def sample_grasps(
             if len(pending[0]) == 0:
                 continue
         # re-test only as many candidates as should be needed
-        sid, origin, axes, target = pending
+        sid, origin, axes, target, md = pending
         take = int(min(len(sid), np.ceil((n - n_found) / max(pass_rate, 0.2) * 1.1) + 4))
         pending = tuple(x[take:] for x in pending)
-        sid, origin, axes, target = sid[:take], origin[:take], axes[:take], target[:take]
+        sid, origin, axes, target, md = sid[:take], origin[:take], axes[:take], target[:take], md[:take]
         if cfg.align_jaws:
             axes = _align(axes, target)
         clock.lap("poses")
-        ok, depth, yc, q, _ = _evaluate(cloud_.hands(origin, axes), placer, cfg, hand, clock, recentre=True)
+        owner, ok, depth, yc, q, _, _ = _evaluate(cloud_.hands(origin, axes), placer, cfg, hand, clock, recentre=True, max_depth=md)
         n_hyp += take
-        pass_rate = max(0.5 * pass_rate + 0.5 * float(ok.mean()), 0.05)
-        axes, depth, yc, q = axes[ok], depth[ok], yc[ok], q[ok]
+        pass_rate = max(0.5 * pass_rate + 0.5 * float(ok.sum()) / take, 0.05)
+        keep = owner[ok]
+        axes, depth, yc, q = axes[keep], depth[ok], yc[ok], q[ok]
         pose = np.zeros((len(axes), 4, 4))
         pose[:, :3, :3] = np.swapaxes(axes, 1, 2)
-        pose[:, :3, 3] = origin[ok] + depth[:, None] * axes[:, 0] + yc[:, None] * axes[:, 1]
+        pose[:, :3, 3] = origin[keep] + depth[:, None] * axes[:, 0] + yc[:, None] * axes[:, 1]
         pose[:, 3, 3] = 1.0
         k = min(len(pose), n - n_found)
         poses.append(pose[:k])
         quality.append(q[:k])
-        seed_ids.append(sid[ok][:k])
+        seed_ids.append(sid[keep][:k])
         n_found += k
         clock.lap("poses")
 
@@ -682,42 +744,51 @@ def sample_grasps(
 
 
 def _first_pass(cloud: _Cloud, frame_normals, tree, idx, cfg, placer, hand, cos_t, sin_t, rng, seeds: _Seeds, clock):
-    """Test all hands (hand axes x orientations) of the seeds ``idx`` at once; returns the kept
-    candidates ``(seed ids (K,), origins (K, 3), axes (K, 3, 3), targets (K, 3))`` in seed order,
-    at most ``max_per_seed`` per seed (best quality first)."""
+    """Test all hands (hand axes x orientations, each at its deepest collision-free depth and at
+    the shallower ``shallow_tips`` depths) of the seeds ``idx`` at once; returns the kept
+    candidates ``(seed ids (K,), origins (K, 3), axes (K, 3, 3), targets (K, 3), max depths (K,))``
+    in seed order, at most ``max_per_seed`` per seed (best quality first)."""
     pts = cloud.pts
     S, F, O = len(idx), len(cfg.hand_axes), len(cos_t)
     n, b, a = _local_frames(frame_normals, tree, pts[idx], cfg, rng)
     U, V, Hx = _family_frames(n, b, a, cfg.hand_axes)
     P = np.repeat(pts[idx], F, axis=0)  # (G, 3), G = S * F, group g = seed * F + family
     clock.lap("frames")
-    g, p, d, z = cloud.slab_pairs(P, Hx)
+    g, p, du, dv, z = cloud.slab_pairs(P, Hx, U, V)
     G, M = len(P), len(g)
-    counts = np.bincount(g, minlength=G)
-    du, dv = np.einsum("mi,mi->m", d, U[g]), np.einsum("mi,mi->m", d, V[g])
-    nrm = cloud.normals[p]
-    nu, nv, nh = (np.einsum("mi,mi->m", nrm, W[g]) for W in (U, V, Hx))
-    c, s = cos_t.astype(np.float32), sin_t.astype(np.float32)
-    du, dv, nu, nv = (x.astype(np.float32)[None] for x in (du, dv, nu, nv))
+    starts_g, _ = _segments(np.bincount(g, minlength=G))
+    c, s = cos_t.astype(np.float32), sin_t.astype(np.float32)  # (O, 1)
     X = (-c * du - s * dv).ravel()  # hand h = o * G + g sees the (o, m) block
     Y = (-c * dv + s * du).ravel()
-    N = np.stack([(-c * nu - s * nv).ravel(), (-c * nv + s * nu).ravel(), np.tile(nh.astype(np.float32), O)])
-    starts_g, _ = _segments(counts)
     starts = (np.arange(O)[:, None] * M + starts_g[None]).ravel()
     hid = (np.arange(O)[:, None] * G + g[None]).ravel()
-    z = z.astype(np.float32)
-    hands = _Hands(X, Y, np.tile(z, O), N, np.tile(np.abs(z) <= _F(cloud.half_h), O), np.tile(cloud.trusted[p], O), starts, hid)
-    ok, _, _, q, target = _evaluate(hands, placer, cfg, hand, clock, recentre=False)
-    # hand h -> (orientation o, group g); order candidates by seed, then quality
-    ok, q, target = ok.reshape(O, G).T, q.reshape(O, G).T, target.reshape(O, G, 3).transpose(1, 0, 2)
-    ok_s = ok.reshape(S, F * O)
-    seeds.report(idx, ok_s.any(1))
-    cap = cfg.max_per_seed or F * O
-    rank = np.argsort(-np.where(ok_s, q.reshape(S, F * O), -1.0), axis=1, kind="stable")[:, :cap]
-    keep = np.take_along_axis(ok_s, rank, axis=1)
-    si, r = np.nonzero(keep)
-    j = rank[si, r]  # j = family * O + o
-    gi, oi = si * F + j // O, j % O
+    nr = cloud.nrm32[p]
+    nu, nv, nh = (np.einsum("mi,mi->m", nr, W.astype(np.float32)[g]) for W in (U, V, Hx))
+    tr = cloud.trusted[p]
+    cf, sf = c[:, 0], s[:, 0]
+
+    def gather(el):
+        o, mm = np.divmod(el, M)
+        co, so, a, b = cf[o], sf[o], nu[mm], nv[mm]
+        return np.stack([-co * a - so * b, -co * b + so * a, nh[mm]]), tr[mm]
+
+    def take_z(el):
+        return z[el % M]
+
+    hands = _Hands(X, Y, starts, hid, gather, take_z)
+    owner, ok, dv_, _, q, target, shallow = _evaluate(hands, placer, cfg, hand, clock, recentre=False, tips=cfg.shallow_tips)
+    # variant -> (orientation o, group g, seed); order candidates by seed, then quality
+    o_v, g_v = np.divmod(owner, G)
+    s_v = g_v // F
+    seeds.report(idx, np.bincount(s_v[ok], minlength=S) > 0)
+    cap = cfg.max_per_seed or len(owner)
+    k = np.flatnonzero(ok)
+    order = k[np.lexsort((-q[k], s_v[k]))]  # by seed, best quality first (stable on ties)
+    sv = s_v[order]
+    first = np.searchsorted(sv, sv, side="left")
+    order = order[np.arange(len(order)) - first < cap]
+    gi, oi = g_v[order], o_v[order]
     ct, st = cos_t[oi, 0][:, None], sin_t[oi, 0][:, None]
     axes = np.stack([-ct * U[gi] - st * V[gi], -ct * V[gi] + st * U[gi], Hx[gi]], axis=1)
-    return idx[si], P[gi], axes, target.reshape(G, O, 3)[gi, oi]
+    max_depth = np.where(shallow[order], dv_[order], np.inf)
+    return idx[s_v[order]], P[gi], axes, target[order], max_depth

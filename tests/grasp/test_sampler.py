@@ -121,3 +121,18 @@ def test_bad_config_rejected():
         SamplerConfig(hand_axes=("sideways",))
     with pytest.raises(ValueError):
         SamplerConfig(batch_seeds=0)
+
+
+def test_mug_handle_gets_grasps():
+    # the handle is a 5-6.5 mm tube in front of the body: the deepest hand closes on the body, the
+    # shallower ones (SamplerConfig.shallow_tips) and coverage-first seeds must reach the handle
+    from grasp.synthetic import make_object, sample_cloud
+
+    mesh, labels, names = make_object("mug", seed=1)
+    pts, _ = sample_cloud(mesh, 4096, seed=1)
+    res = sample_grasps(pts, n=600, seed=1)
+    check = MeshChecker(mesh, labels, n_surface=60_000).check(res.poses)
+    on_handle = check.contact_part == names.index("handle")
+    assert on_handle.sum() >= 5
+    assert check.good[on_handle].mean() >= 0.9
+    assert check.good.mean() >= 0.95
