@@ -218,3 +218,22 @@ def contact_sheet(path, synsets=None, seeds=(0,), size: int = 200, cols: int = 1
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return str(path)
+
+
+def tabletop_scene(obj, seed: int = 0, table_half: float = 0.3, table_points: int = 6000):
+    """A capture of ``obj`` standing on a table, turned about z and moved at random.
+
+    Returns ``(cloud (N, 6) float, pose (4, 4) float)``: the fused object views plus a noisy
+    table plane, and the rigid transform applied to the object (object frame -> scene).
+    """
+    rng = np.random.default_rng(seed)
+    cloud, _ = fused_cloud(obj, seed=seed)
+    a = rng.uniform(0, 2 * np.pi)
+    pose = np.eye(4)
+    pose[:3, :3] = [[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0], [0, 0, 1]]
+    pose[:3, 3] = [rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2), 0.0]
+    xyz = cloud[:, :3] @ pose[:3, :3].T + pose[:3, 3]
+    table = np.c_[rng.uniform(-table_half, table_half, (table_points, 2)), rng.normal(0, 0.0008, table_points)]
+    table[:, :2] += pose[:2, 3]
+    rgb = np.concatenate([cloud[:, 3:], np.full((table_points, 3), 120.0)])
+    return np.c_[np.concatenate([xyz, table]), rgb], pose

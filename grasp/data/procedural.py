@@ -145,16 +145,23 @@ def build_object(plan: Planned, out: Path, candidates: int) -> dict:
     centred[:, :3] -= centred[:, :3].mean(axis=0)
     sub = rng.choice(len(centred), size=min(SAMPLER_POINTS, len(centred)), replace=False)
     poses = np.zeros((0, 4, 4))
-    for attempt in range(3):  # hard shapes: more tries with other seeds before giving up
-        found = sample_grasps(centred[sub, :3], n=candidates, seed=seed + attempt)
+    from grasp.errors import NoGraspsError
+    from grasp.sampler import SamplerConfig
+
+    # hard shapes (wire, wide baskets): other seeds, then a larger seed budget, before giving up
+    for attempt, config in enumerate((None, None, SamplerConfig(max_seed_factor=10.0))):
+        try:
+            found = sample_grasps(centred[sub, :3], n=candidates, seed=seed + attempt, config=config)
+        except NoGraspsError:
+            continue
         poses = found.poses if len(found.poses) > len(poses) else poses
         if len(poses) >= N_ANNOTATED:
             break
-    if len(poses) < N_ANNOTATED:
+    if len(poses) == 0:
         from kg.errors import TogError
 
-        raise TogError(f"{name} ({synset}): the sampler found only {len(poses)} of the {N_ANNOTATED} grasps needed")
-    keep = select(poses, N_ANNOTATED, seed=seed)
+        raise TogError(f"{name} ({synset}): the sampler found no grasp")
+    keep = select(poses, min(N_ANNOTATED, len(poses)), seed=seed)  # fewer only when the sampler finds fewer
     chosen = poses[keep]
 
     role_names = list(rules.ROLES)
@@ -172,7 +179,7 @@ def build_object(plan: Planned, out: Path, candidates: int) -> dict:
         p = np.array([rules.suitability(rules.intent(t), h) for h in held])
         v = annotate.stage2_votes(p, rng)
         lab = annotate.stage2_label(v)
-        for gid in range(N_ANNOTATED):
+        for gid in range(len(chosen)):
             stage2[f"{gid}-{t}"] = int(lab[gid])
             votes.append([name, gid, t, *map(int, v[gid])])
 
@@ -251,6 +258,10 @@ def make(out: str | Path | None = None, preset: str = "default", seed: int = 0, 
                 bar.update()
     bar.close()
     write_labels(out, [records[o.name] for o in plan], p, seed)
+    short = {n: len(r["held"]) for n, r in records.items() if len(r["held"]) < N_ANNOTATED}
+    if short and progress:
+        print(f"note: {len(short)} objects have fewer than {N_ANNOTATED} annotated grasps (the sampler found fewer): "
+              + ", ".join(f"{n} {k}" for n, k in sorted(short.items())))
     from grasp.data import splits, taskgrasp
 
     data = taskgrasp.load(out)
@@ -289,6 +300,7 @@ def write_labels(out: Path, records: list[dict], preset: Preset, seed: int) -> N
     _atomic_text(out / "synthetic" / "dataset.json", json.dumps({
         "generator": "tog procedural TaskGrasp", "version": VERSION, "preset": preset.name, "seed": seed,
         "objects": len(records), "classes": len({r["synset"] for r in records}),
+        "grasps_per_object": {r["name"]: len(r["held"]) for r in records if len(r["held"]) < N_ANNOTATED},
     }, indent=2))
 
 

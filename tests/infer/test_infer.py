@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from grasp.catalog import make_instance
-from grasp.views import fused_cloud
+from grasp.views import tabletop_scene
 
 ROOT = Path(__file__).resolve().parents[2]
 TOG = [sys.executable, "-m", "cli.main"]
@@ -36,19 +36,11 @@ def trained(tmp_path_factory) -> Path:
 
 def scene(path: Path, synset="mug.n.04", seed=7, millimetres=False) -> tuple[Path, np.ndarray]:
     """An object on a 0.6 m table plane, turned and moved at random; returns the file and the pose."""
-    rng = np.random.default_rng(seed)
-    cloud, _ = fused_cloud(make_instance(synset, seed), seed=seed)
-    a = rng.uniform(0, 2 * np.pi)
-    R = np.array([[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0], [0, 0, 1]])
-    t = np.array([rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2), 0.0])
-    obj = cloud[:, :3] @ R.T + t
-    table = np.c_[rng.uniform(-0.3, 0.3, (6000, 2)), rng.normal(0, 0.0008, 6000)] + [t[0], t[1], 0]
-    pts = np.concatenate([obj, table])
-    rgb = np.concatenate([cloud[:, 3:], np.full((6000, 3), 120.0)])
+    cloud, pose = tabletop_scene(make_instance(synset, seed), seed=seed)
     if millimetres:
-        pts = pts * 1000
-    np.save(path, np.c_[pts, rgb])
-    return path, np.eye(4)
+        cloud[:, :3] *= 1000
+    np.save(path, cloud)
+    return path, pose
 
 
 def test_infer_end_to_end(trained, tmp_path):
