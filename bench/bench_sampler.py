@@ -1,6 +1,7 @@
 """Speed of the grasp sampler: 600 candidates on a 4096-point object, median over repeats.
 
     python bench/bench_sampler.py [--object mug] [--repeats 5] [-o result.json]
+    python bench/bench_sampler.py --object saucepan.n.01      # a grasp.catalog class
 
 Prints the median wall time, the median process CPU time (``time.process_time``: the machine may
 be shared, so wall time alone overstates the cost when other jobs load it), the load average, and
@@ -23,13 +24,18 @@ from grasp.synthetic import KINDS, make_object, sample_cloud  # noqa: E402
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--object", default="mug", choices=KINDS)
+    ap.add_argument("--object", default="mug", help=f"one of {', '.join(KINDS)} or a grasp.catalog synset")
     ap.add_argument("--points", type=int, default=4096)
     ap.add_argument("-n", type=int, default=600)
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("-o", "--out", default=None)
     args = ap.parse_args()
-    mesh, _, _ = make_object(args.object, seed=0)
+    if args.object in KINDS:
+        mesh, _, _ = make_object(args.object, seed=0)
+    else:
+        from grasp.catalog import make_instance
+
+        mesh = make_instance(args.object, 0).mesh
     pts, _ = sample_cloud(mesh, args.points, seed=0)
     sample_grasps(pts, n=20, seed=0)  # warm-up (imports, caches)
     runs, cpu = [], []

@@ -22,7 +22,10 @@ each hand sees, reduced per hand with ``ufunc.reduceat``):
    seed between the jaws is kept, and also shallower copies with the finger tips
    ``SamplerConfig.shallow_tips`` past the seed (collision-free too): where the deepest hand
    closes on a body behind a thin part (a mug handle, a rim), these hold the thin part alone;
-   only the closing-region points near each jaw's extreme are gathered for the next step;
+   only the closing-region points near each jaw's extreme are gathered for the next step (the
+   deepest hand's closing region is scanned once, the shallower copies' are subsets of it). The
+   palm face and the fingers' height are checked with wider margins (``palm_margin``,
+   ``height_margin``) than the finger faces: the gaps of a random cloud are widest under them;
 4. **antipodal** (on the contact *patch*, not single points): the closing region grown by the
    collision margin (a surface clipped by the jaw's edge counts) gives each jaw's first-touch
    points; normals are re-fitted on each point's own surface layer (thin walls and blades);
@@ -78,7 +81,7 @@ _F = np.float32
 class SamplerConfig:
     """Tuning of :func:`sample_grasps` (lengths in metres, angles in degrees)."""
 
-    n_orientations: int = 16  # approach directions about each hand axis (full circle)
+    n_orientations: int = 12  # approach directions about each hand axis (full circle)
     hand_axes: tuple[str, ...] = ("curvature", "binormal")  # height axes tried (see HAND_AXES)
     offset_step: float = 0.006  # step of the lateral finger placements
     normal_neighbours: int = 20  # k of the k-NN normal estimation (local frames)
@@ -96,6 +99,12 @@ class SamplerConfig:
     min_contacts: int = 3  # trusted contacts inside the friction cone, per jaw
     min_support: int = 10  # points between the jaws
     margin: float = 0.002  # the hand (and its closing region) is grown by this in the checks
+    # the palm face and the fingers' height (z) are grown more: a random cloud leaves gaps of a few
+    # millimetres between its points, which the wide palm face and the finger edges find (rims,
+    # the wall-bottom corner of a pan); also makes the antipodal test see the surface just beyond
+    # the jaws' edges (a tilted wall there is the first touch on the real object)
+    palm_margin: float = 0.004  # (the larger of this and margin is used)
+    height_margin: float = 0.003  # (likewise)
     bin_size: float = 0.002  # resolution of the lateral placement search
     corridor: float = 0.25  # points farther than this from the seed are ignored
     max_seed_factor: float = 3.0  # at most this many seeds per requested grasp
@@ -114,6 +123,8 @@ class SamplerConfig:
             raise ValueError(f"friction_deg must be in (0, 90), got {self.friction_deg}")
         if not self.hand_axes or any(a not in HAND_AXES for a in self.hand_axes):
             raise ValueError(f"hand_axes must be a non-empty subset of {HAND_AXES}, got {self.hand_axes!r}")
+        if min(self.margin, self.palm_margin, self.height_margin) < 0:
+            raise ValueError("margin, palm_margin and height_margin must be non-negative")
         if self.batch_seeds < 1 or self.max_per_seed < 0 or self.max_seed_factor <= 0:
             raise ValueError("batch_seeds must be positive, max_per_seed and max_seed_factor non-negative")
 
@@ -237,6 +248,18 @@ def _local_frames(normals, tree, centres, cfg: SamplerConfig, rng):
     return n, b, a
 
 
+def _project(axes: np.ndarray, PT: np.ndarray) -> np.ndarray:
+    """``(K, N) float32`` coordinates ``axes (K, 3) . points`` of the points ``PT (3, N)``.
+
+    Written out instead of ``axes @ PT``: with an inner dimension of 3 a BLAS call gains nothing,
+    and a multi-threaded BLAS on a loaded machine spends more time waiting for its threads than
+    computing (measured: half the sampler's time on 2 busy cores)."""
+    out = axes[:, 0:1] * PT[0]
+    out += axes[:, 1:2] * PT[1]
+    out += axes[:, 2:3] * PT[2]
+    return out
+
+
 def _segments(counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Starts ``(H,)`` and owner ids ``(T,)`` of consecutive segments of ``counts`` ``(H,)`` (> 0)."""
     starts = np.cumsum(counts) - counts
@@ -347,7 +370,8 @@ class _Placer:
     def depth(self, min_c: np.ndarray, min_f: np.ndarray) -> np.ndarray:
         """Deepest hand-origin x such that palm face and finger tips stay before the points."""
         m = self.cfg.margin
-        return np.minimum(min_c - _F(self.hand.palm_x + m), min_f - _F(self.hand.tip_x + m))
+        pm = max(m, self.cfg.palm_margin)
+        return np.minimum(min_c - _F(self.hand.palm_x + pm), min_f - _F(self.hand.tip_x + m))
 
     def place(self, hands: _Hands, yc: np.ndarray):
         """Exact placement for one lateral offset per hand ``yc`` ``(H,)``: returns the hand depth
@@ -446,40 +470,49 @@ def _evaluate(hands: _Hands, placer: _Placer, cfg: SamplerConfig, hand: HandGeom
         d_s = t - tip
         own = np.flatnonzero(live & (depth > d_s + 0.004))
         sets.append((own, np.full(len(own), d_s)))
-    els, vids, off_v = [], [], 0
-    for own, d in sets:
-        reach = np.full(H, -_BIG, np.float32)
-        reach[own] = d + tip + m
-        el = np.flatnonzero(~out_c & (X <= reach[hid]))
+    # the deepest hand's closing region is scanned once; a shallower variant's is a subset of it
+    reach = np.full(H, -_BIG, np.float32)
+    reach[sets[0][0]] = sets[0][1] + tip + m
+    el0 = np.flatnonzero(~out_c & (X <= reach[hid]))
+    h0, x0, r0, z0 = hid[el0], X[el0], rel[el0], hands.take_z(el0)
+    zin0 = np.abs(z0) <= _F(hand.hand_height / 2.0)
+    sels, vids, off_v = [], [], 0
+    for i, (own, d) in enumerate(sets):
         vmap = np.full(H, -1, np.int64)
         vmap[own] = off_v + np.arange(len(own))
-        els.append(el)
-        vids.append(vmap[hid[el]])
+        if i == 0:
+            sel, v = np.arange(len(el0)), vmap[h0]
+        else:
+            r_s = _F(d[0] + tip + m) if len(d) else _F(-_BIG)
+            sel = np.flatnonzero((vmap[h0] >= 0) & (x0 <= r_s))
+            v = vmap[h0[sel]]
+        sels.append(sel)
+        vids.append(v)
         off_v += len(own)
     owner = np.concatenate([s[0] for s in sets])
     dv = np.concatenate([s[1] for s in sets]).astype(float)
     shallow = np.arange(len(owner)) >= len(sets[0][0])
-    el, vid = np.concatenate(els), np.concatenate(vids)
+    sel, vid = np.concatenate(sels), np.concatenate(vids)
     V = len(owner)
-    Z = hands.take_z(el)
-    inside = (np.abs(Z) <= _F(hand.hand_height / 2.0)) & (X[el] <= (dv + tip).astype(np.float32)[vid])
-    good = np.bincount(vid, weights=inside, minlength=V) >= cfg.min_support
+    inside = zin0[sel] & (x0[sel] <= (dv + tip).astype(np.float32)[vid])
+    good = np.bincount(vid[inside], minlength=V) >= cfg.min_support
     clock.lap("collision")
     ok, quality, target = np.zeros(V, bool), np.zeros(V), np.zeros((V, 3))
     if good.any():  # only the points near each jaw's extreme matter from here on
         k = good[vid]
-        el, vid, Z = el[k], vid[k], Z[k]
+        sel, vid = sel[k], vid[k]
         gid = np.cumsum(good) - 1
         sub = gid[vid]
         starts, _ = _segments(np.bincount(sub, minlength=int(good.sum())))
-        r = rel[el]
-        lo, hi = _seg_min(r, starts)[sub], _seg_max(r, starts)[sub]
+        r = r0[sel]
+        lo, hi = _seg_min(r, starts), _seg_max(r, starts)
         band = _F(max(cfg.contact_band, cfg.first_touch))
-        k = (r <= lo + band) | (r >= hi - band)
-        el, sub, Z, r, lo, hi = el[k], sub[k], Z[k], r[k], lo[k], hi[k]
+        k = np.flatnonzero((r <= (lo + band)[sub]) | (r >= (hi - band)[sub]))
+        sel, sub, r = sel[k], sub[k], r[k]
+        lo, hi = lo[sub], hi[sub]
         starts, _ = _segments(np.bincount(sub, minlength=int(good.sum())))
-        N, tr = hands.take(el)
-        ok_g, q_g, t_g = _antipodal(X[el], r, Z, N, tr, lo, hi, starts, sub, cfg)
+        N, tr = hands.take(el0[sel])
+        ok_g, q_g, t_g = _antipodal(x0[sel], r, z0[sel], N, tr, lo, hi, starts, sub, cfg)
         ok[good], quality[good], target[good] = ok_g, q_g, t_g
     clock.lap("antipodal")
     return owner, ok, dv, yc[owner], quality, target, shallow
@@ -525,8 +558,9 @@ class _Cloud:
     def __init__(self, pts, normals, trusted, hand: HandGeometry, cfg: SamplerConfig, reach: tuple[float, float]):
         self.pts, self.normals, self.trusted = pts, normals, trusted
         self.pts32 = pts.astype(np.float32)
+        self.pts32T = np.ascontiguousarray(self.pts32.T)  # (3, N)
         self.nrm32 = normals.astype(np.float32)
-        self.slab_half = hand.hand_height / 2.0 + cfg.margin
+        self.slab_half = hand.hand_height / 2.0 + max(cfg.margin, cfg.height_margin)
         self.half_h = hand.hand_height / 2.0
         self.corridor2 = cfg.corridor**2
         self.x_reach, self.y_reach = reach  # no placement can involve points beyond these
@@ -536,7 +570,7 @@ class _Cloud:
         ``origin`` ``(G, 3)``; ``height, U, V`` ``(G, 3)`` are the frames' axes. Returns ``(group
         ids (M,), point ids (M,), u (M,), v (M,), z (M,))``, float32 coordinates, group-major."""
         P, o32 = self.pts32, origin.astype(np.float32)
-        z = height.astype(np.float32) @ P.T
+        z = _project(height.astype(np.float32), self.pts32T)
         z -= np.einsum("gi,gi->g", height, origin).astype(np.float32)[:, None]
         g, p = np.nonzero(np.abs(z) <= _F(self.slab_half))
         d = P[p] - o32[g]
@@ -550,7 +584,7 @@ class _Cloud:
 
     def hands(self, origin: np.ndarray, axes: np.ndarray, chunk: int = 256) -> _Hands:
         """Hands with their own frames ``axes`` ``(K, 3, 3)`` (rows x, y, z) at ``origin`` ``(K, 3)``
-        (dense float32 projections of the whole cloud, in chunks of hands)."""
+        (float32 height of the whole cloud in chunks of hands, then x and y of the slab only)."""
         P = self.pts32
         A = axes.astype(np.float32)
         o32 = origin.astype(np.float32)
@@ -558,13 +592,15 @@ class _Cloud:
         for s in range(0, len(origin), chunk):
             a, o = A[s : s + chunk], o32[s : s + chunk]
             off = np.einsum("kji,ki->kj", a, o)  # (k, 3) origin in each frame
-            Zk = a[:, 2] @ P.T - off[:, 2:3]
-            Xk = a[:, 0] @ P.T - off[:, 0:1]
-            Yk = a[:, 1] @ P.T - off[:, 1:2]
-            mask = (np.abs(Zk) <= _F(self.slab_half)) & (Xk <= _F(self.x_reach)) & (np.abs(Yk) <= _F(self.y_reach))
-            mask &= Xk * Xk + Yk * Yk + Zk * Zk <= _F(self.corridor2)
-            k, p = np.nonzero(mask)
-            ks.append(k + s), ps.append(p), Xs.append(Xk[k, p]), Ys.append(Yk[k, p]), Zs.append(Zk[k, p])
+            Zk = _project(a[:, 2], self.pts32T)
+            Zk -= off[:, 2:3]
+            k, p = np.nonzero(np.abs(Zk) <= _F(self.slab_half))  # the slab first, then x and y there
+            z = Zk[k, p]
+            q = P[p]
+            X = np.einsum("mi,mi->m", q, a[k, 0]) - off[k, 0]
+            Y = np.einsum("mi,mi->m", q, a[k, 1]) - off[k, 1]
+            keep = (X <= _F(self.x_reach)) & (np.abs(Y) <= _F(self.y_reach)) & (X * X + Y * Y + z * z <= _F(self.corridor2))
+            ks.append(k[keep] + s), ps.append(p[keep]), Xs.append(X[keep]), Ys.append(Y[keep]), Zs.append(z[keep])
         g, p, X, Y, Z = (np.concatenate(x) for x in (ks, ps, Xs, Ys, Zs))
         starts, _ = _segments(np.bincount(g, minlength=len(origin)))
         nrm, tr = self.nrm32, self.trusted
@@ -762,18 +798,22 @@ def _first_pass(cloud: _Cloud, frame_normals, tree, idx, cfg, placer, hand, cos_
     Y = (-c * dv + s * du).ravel()
     starts = (np.arange(O)[:, None] * M + starts_g[None]).ravel()
     hid = (np.arange(O)[:, None] * G + g[None]).ravel()
-    nr = cloud.nrm32[p]
-    nu, nv, nh = (np.einsum("mi,mi->m", nr, W.astype(np.float32)[g]) for W in (U, V, Hx))
-    tr = cloud.trusted[p]
+    W32 = [W.astype(np.float32) for W in (U, V, Hx)]
     cf, sf = c[:, 0], s[:, 0]
+    small = O * M < 2**31  # int32 division is much faster than int64
 
-    def gather(el):
-        o, mm = np.divmod(el, M)
-        co, so, a, b = cf[o], sf[o], nu[mm], nv[mm]
-        return np.stack([-co * a - so * b, -co * b + so * a, nh[mm]]), tr[mm]
+    def split(el):
+        return np.divmod(el.astype(np.int32), np.int32(M)) if small else np.divmod(el, M)
+
+    def gather(el):  # normals of the few elements that need them, in the hand frame
+        o, mm = split(el)
+        nr, gm = cloud.nrm32[p[mm]], g[mm]
+        a, b, nh = (np.einsum("mi,mi->m", nr, W[gm]) for W in W32)
+        co, so = cf[o], sf[o]
+        return np.stack([-co * a - so * b, -co * b + so * a, nh]), cloud.trusted[p[mm]]
 
     def take_z(el):
-        return z[el % M]
+        return z[split(el)[1]]
 
     hands = _Hands(X, Y, starts, hid, gather, take_z)
     owner, ok, dv_, _, q, target, shallow = _evaluate(hands, placer, cfg, hand, clock, recentre=False, tips=cfg.shallow_tips)

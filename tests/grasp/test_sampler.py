@@ -121,6 +121,32 @@ def test_bad_config_rejected():
         SamplerConfig(hand_axes=("sideways",))
     with pytest.raises(ValueError):
         SamplerConfig(batch_seeds=0)
+    with pytest.raises(ValueError):
+        SamplerConfig(palm_margin=-0.001)
+
+
+def test_projection_matches_matmul():
+    # the sampler projects clouds without BLAS (a threaded BLAS stalls on a loaded machine)
+    from grasp.sampler import _project
+
+    rng = np.random.default_rng(0)
+    axes = rng.normal(size=(7, 3)).astype(np.float32)
+    pts = rng.normal(size=(500, 3)).astype(np.float32)
+    assert np.allclose(_project(axes, np.ascontiguousarray(pts.T)), axes @ pts.T, atol=1e-5)
+
+
+def test_saucepan_grasps_clear_the_rim():
+    # a pan's palm face meets its rim and its wall-bottom corner between the cloud's points: the
+    # wider palm and height margins keep >= 95% of the grasps collision-free and antipodal
+    from grasp.catalog import make_instance
+    from grasp.synthetic import sample_cloud
+
+    obj = make_instance("saucepan.n.01", 0)
+    pts, _ = sample_cloud(obj.mesh, 4096, seed=0)
+    res = sample_grasps(pts, n=600, seed=0)
+    check = MeshChecker(obj.mesh, obj.triangle_labels, n_surface=100_000, seed=0).check(res.poses)
+    assert check.good.mean() >= 0.95
+    assert np.all(np.bincount(check.contact_part[check.contact_part >= 0], minlength=len(obj.part_names)) > 0)
 
 
 def test_mug_handle_gets_grasps():
