@@ -18,9 +18,10 @@ class RunConfig:
     fold: int = 0  # which of the 4 folds is tested
     preset: str = "cpu"  # model size: cpu | paper | tiny (grasp.model.config)
     seed: int = 0  # seeds initialisation, sample order, augmentation and resampling
-    epochs: int = 3  # passes over the (sub-sampled) training set
+    epochs: int = 2  # passes over the (sub-sampled) training set
     batch_size: int = 32  # global batch, split evenly over distributed processes
-    train_samples: int | None = 1500  # annotated grasps drawn per epoch, each with all its labelled tasks; None = all
+    train_samples: int | None = 800  # annotated grasps drawn per epoch, each with all its labelled tasks; None = all
+    tasks_per_grasp: int | None = None  # training pairs drawn per grasp and step (None: all its labelled tasks)
     lr: float | None = None  # learning rate (None: the preset's)
     optimizer: str = "adam"  # adam (the paper) | sgd (momentum 0.9; updates linear in the gradients)
     heldout_edges: str = "all"  # Used-For edges of held-out classes/tasks: "all" (as the release) or "train" only

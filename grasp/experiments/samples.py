@@ -56,13 +56,19 @@ class Inputs:
             self._grasps[obj] = dict(zip(self.data.grasp_ids[obj], self.data.grasps(obj)))
         return self._grasps[obj][gid]
 
-    def batch(self, items: list[GraspItem], seeds: list[int], augment: bool):
+    def batch(self, items: list[GraspItem], seeds: list[int], augment: bool, tasks_per_grasp: int | None = None):
         """``points (G, n+7, 4)``, ``group (B,)``, ``task_idx (B,)``, ``class_idx (B,)``, ``labels (B,)``
-        for G items holding B (item, task) pairs."""
+        for G items holding B (item, task) pairs; ``tasks_per_grasp`` draws at most that many of
+        an item's tasks (seeded like the rest of the item)."""
         from grasp.model.inputs import Augmentation, augment as aug_fn, encode
 
+        if tasks_per_grasp is not None:
+            items = [_subset(it, tasks_per_grasp, sd) for it, sd in zip(items, seeds)]
         pts = []
         for it, sd in zip(items, seeds):
+            if self.model.kind == "random":  # scores ignore the shape: skip the encoding
+                pts.append(torch.zeros(1, 1, 4))
+                continue
             p = encode(self.data.cloud(it.obj), self.grasp(it.obj, it.grasp_id), self.n_points, sd).points  # (1, n+7, 4)
             pts.append(aug_fn(p, Augmentation(), sd + 1) if augment else p)
         group = torch.tensor([g for g, it in enumerate(items) for _ in it.tasks], dtype=torch.long)
@@ -71,6 +77,13 @@ class Inputs:
         t, c = self.model.node_indices(tasks, classes)
         labels = torch.tensor([lab for it in items for lab in it.labels], dtype=torch.float32)
         return torch.cat(pts), group, t, c, labels
+
+
+def _subset(item: GraspItem, k: int, seed: int) -> GraspItem:
+    if len(item.tasks) <= k:
+        return item
+    keep = sorted(np.random.default_rng(seed + 2).choice(len(item.tasks), size=k, replace=False))
+    return GraspItem(item.obj, item.grasp_id, tuple(item.tasks[i] for i in keep), tuple(item.labels[i] for i in keep))
 
 
 def epoch_order(n: int, seed: int, epoch: int, limit: int | None) -> np.ndarray:

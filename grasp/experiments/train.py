@@ -248,8 +248,9 @@ def _train(cfg: RunConfig, model, inputs: Inputs, train_samples: list[Sample], o
             idx = global_idx[world.rank * per:(world.rank + 1) * per]
             items = [train[i] for i in idx]
             seeds = [sample_seed(cfg.seed, epoch + 1, int(i)) for i in idx]
-            pts, grp, t, c, y = (x.to(world.device) for x in inputs.batch(items, seeds, augment=True))
-            n_pairs = sum(len(train[i].tasks) for i in global_idx)  # of the whole global batch
+            pts, grp, t, c, y = (x.to(world.device) for x in inputs.batch(items, seeds, True, cfg.tasks_per_grasp))
+            k = cfg.tasks_per_grasp or 10**9
+            n_pairs = sum(min(len(train[i].tasks), k) for i in global_idx)  # of the whole global batch
             opt.zero_grad(set_to_none=True)
             logits = trainable(pts, grp, t, c) if world.size > 1 else model.forward_grouped(pts, grp, t, c)
             # mean over the pairs of the global batch; DDP averages over processes, hence * size

@@ -64,15 +64,17 @@ class GCNGraspConfig:
 
     @staticmethod
     def cpu() -> "GCNGraspConfig":
-        """About 20x fewer encoder FLOPs than the paper: trainable on a 2-core CPU."""
+        """About 60x fewer encoder FLOPs than the paper (512 points, narrow layers) and a GCN of
+        width 64: the default study trains 20 models on a 2-core CPU in about a quarter of an hour.
+        (With the encoder this small the GCN, run once per grasp-task pair, would dominate at K=128.)"""
         enc = EncoderConfig(
-            num_points=1024,
-            sa1=SAConfig(256, (0.1, 0.2, 0.4), (8, 16, 32), ((16, 16, 32), (32, 32, 64), (32, 48, 64))),
-            sa2=SAConfig(64, (0.2, 0.4, 0.8), (16, 32, 64), ((32, 32, 64), (64, 64, 128), (64, 64, 128))),
-            sa3=SAConfig(None, mlps=((128, 256, 512),)),
-            fc=(512, 256),
+            num_points=512,
+            sa1=SAConfig(128, (0.1, 0.2, 0.4), (8, 16, 32), ((16, 16, 32), (16, 16, 32), (16, 24, 32))),
+            sa2=SAConfig(32, (0.2, 0.4, 0.8), (8, 16, 32), ((32, 32, 64), (32, 32, 64), (32, 48, 64))),
+            sa3=SAConfig(None, mlps=((64, 128, 256),)),
+            fc=(256, 128),
         )
-        return GCNGraspConfig(encoder=enc, gcn_hidden=128, gcn_layers=6, lr=1e-3)
+        return GCNGraspConfig(encoder=enc, gcn_hidden=64, gcn_layers=6, lr=1e-3)
 
     @staticmethod
     def tiny() -> "GCNGraspConfig":

@@ -88,3 +88,26 @@ def test_kill_9_then_resume_gives_the_same_dataset(tiny, tmp_path):
     assert r.returncode == 0, r.stderr[-1500:]
     assert _labels(out) == _labels(tiny)  # deterministic, and the resumed build equals a clean one
     assert not list((out / "taskgrasp" / "scans").glob(".*.tmp"))
+
+
+def test_data_commands(tiny, tmp_path):
+    import json
+
+    from click.testing import CliRunner
+
+    from cli.main import cli
+
+    def run(*args):
+        r = CliRunner().invoke(cli, [str(a) for a in args])
+        return r.exit_code, r.output
+
+    code, out = run("data", "stats", tiny, "--json", "--hist", tmp_path / "h.png")
+    assert code == 0 and json.loads(out)["objects"] == 6 and (tmp_path / "h.png").is_file()
+    d = taskgrasp.load(tiny)
+    obj, task = next((o, t) for (o, t), v in sorted(d.stage1.items()) if "True" in v)
+    code, out = run("data", "show", obj, "--task", task, "--data", tiny, "-o", tmp_path / "s.png")
+    assert code == 0 and (tmp_path / "s.png").stat().st_size > 1000, out
+    code, out = run("data", "show", "999_nothing", "--task", task, "--data", tiny, "-o", tmp_path / "x.png")
+    assert code == 1 and "unknown object" in out
+    code, out = run("data", "split", tiny, "--kind", "class", "--json")
+    assert code == 0 and len(json.loads(out)["class"]) == 4
