@@ -166,20 +166,14 @@ class TaskGraspData:
 
 def load(path: str | Path, tasks: set[str] | None = None) -> TaskGraspData:
     """Read a TaskGrasp folder; ``tasks`` (default: the knowledge graph's tasks) validates task names."""
-    from kg import safe_pickle
-
     root = find_root(path)
     if tasks is None:
         import kg
 
         tasks = {n for n, x in kg.open().data().nodes.items() if x.type == "task"}
-    misc_path = root / "misc.pkl"
-    if not misc_path.is_file():
-        raise DataFormatError(f"{root}: missing misc.pkl (object -> synset map)")
-    misc = safe_pickle.load(misc_path)
-    if not (isinstance(misc, (tuple, list)) and len(misc) == 4 and isinstance(misc[3], dict)):
-        raise DataFormatError(f"{misc_path}: expected a 4-tuple of dicts (wn2name, wn2cn, name2cn, name2wn)")
-    synsets = {str(k): str(v) for k, v in misc[3].items()}
+    from kg.instances import object_synsets
+
+    synsets = object_synsets(root)  # misc.pkl, through the restricted unpickler
     for name in ("task1_results.txt", "task2_results.txt"):
         if not (root / name).is_file():
             raise DataFormatError(f"{root}: missing {name}")
