@@ -65,30 +65,26 @@ def add_task(ctx, name, like, label, as_json):
     _edit(ctx, lambda g: edit.add_task(g.data(), name, like, label), as_json, "added task")
 
 
-@kg.command()
-@click.argument("cls", metavar="CLASS")
-@click.argument("task")
-@json_option
-@click.pass_context
-@handle_errors
-def link(ctx, cls, task, as_json):
-    """Add a Used-For edge CLASS -> TASK (source: user edit)."""
-    from kg import edit
+def _used_for_edit(name: str, verb: str, help_text: str):
+    """``link`` and ``unlink``: one Used-For edit between a class and a task."""
 
-    _edit(ctx, lambda g: edit.link(g.data(), g.resolve(cls, ("class", "concept")), task), as_json, "linked")
+    @click.argument("cls", metavar="CLASS")
+    @click.argument("task")
+    @json_option
+    @click.pass_context
+    @handle_errors
+    def command(ctx, cls, task, as_json):
+        from kg import edit
+
+        change = getattr(edit, name)
+        _edit(ctx, lambda g: change(g.data(), g.resolve(cls, ("class", "concept")), task), as_json, verb)
+
+    command.__doc__ = help_text
+    return kg.command(name)(command)
 
 
-@kg.command()
-@click.argument("cls", metavar="CLASS")
-@click.argument("task")
-@json_option
-@click.pass_context
-@handle_errors
-def unlink(ctx, cls, task, as_json):
-    """Remove the Used-For edges CLASS -> TASK (every source)."""
-    from kg import edit
-
-    _edit(ctx, lambda g: edit.unlink(g.data(), g.resolve(cls, ("class", "concept")), task), as_json, "unlinked")
+_used_for_edit("link", "linked", "Add a Used-For edge CLASS -> TASK (source: user edit).")
+_used_for_edit("unlink", "unlinked", "Remove the Used-For edges CLASS -> TASK (every source).")
 
 
 @kg.command("remove-class")

@@ -57,6 +57,3 @@ class ReadOnlyError(BackendError):
 class VariantError(TogError):
     pass
 
-
-class UnsupportedOperation(TogError):
-    pass

@@ -22,7 +22,7 @@ import networkx as nx
 
 from kg import vocab as V
 from kg.backends.base import Backend
-from kg.errors import AmbiguousNameError, EmptyStoreError, UnknownNodeError, UnsupportedOperation
+from kg.errors import AmbiguousNameError, EmptyStoreError, UnknownNodeError
 from kg.records import ChangeSet, Edge, KGData, Node
 from kg.variants import ALL, Variant
 
@@ -367,4 +367,4 @@ def open(spec: str | None = None, *, instances=None, **options) -> KnowledgeGrap
     return g.with_instances(instances) if instances is not None else g
 
 
-__all__ = ["KnowledgeGraph", "Affordance", "open", "UnsupportedOperation"]
+__all__ = ["KnowledgeGraph", "Affordance", "open"]

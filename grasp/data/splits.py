@@ -48,19 +48,26 @@ def make_splits(data: TaskGraspData, kind: str, folds: int = 4, seed: int = 0,
                 stage1_negatives: bool = True) -> list[dict[str, list[Sample]]]:
     """``[fold] -> {"train"|"val"|"test": [Sample]}``."""
     valid = data.samples(stage1_negatives=False)
-    extra = [s for s in data.samples(stage1_negatives) if (s.obj, s.grasp_id, s.task) not in data.stage2]
     cats = [category(s, kind, data) for s in valid]
     out = []
     for table in assign(cats, folds, seed):
         split: dict[str, list[Sample]] = {k: [] for k in SPLITS}
         for s in valid:
             split[table[category(s, kind, data)]].append(s)
-        for s in extra:  # stage-1 negatives: never tested
-            where = table.get(category(s, kind, data), "train")
-            if where != "test":
-                split[where].append(s)
+        if stage1_negatives:
+            _add_stage1_negatives(split, table, data, kind)
         out.append(split)
     return out
+
+
+def _add_stage1_negatives(split: dict[str, list[Sample]], table: dict[str, str], data: TaskGraspData, kind: str) -> None:
+    """Grasps of Stage-1-negative pairs join the split of their category, never the test split."""
+    for s in data.samples(stage1_negatives=True):
+        if (s.obj, s.grasp_id, s.task) in data.stage2:
+            continue
+        where = table.get(category(s, kind, data), "train")
+        if where != "test":
+            split[where].append(s)
 
 
 def write_splits(data: TaskGraspData, kind: str, folds: int = 4, seed: int = 0) -> Path:
@@ -102,12 +109,7 @@ def read_splits(data: TaskGraspData, kind: str, stage1_negatives: bool = True) -
                     table[category(s, kind, data)] = name
             split[name] = samples
         if stage1_negatives:
-            for s in data.samples(True):
-                if (s.obj, s.grasp_id, s.task) in data.stage2:
-                    continue
-                where = table.get(category(s, kind, data), "train")
-                if where != "test":
-                    split[where].append(s)
+            _add_stage1_negatives(split, table, data, kind)
         out.append(split)
     if not out:
         raise DataFormatError(f"{base}: no fold folders")

@@ -20,14 +20,13 @@ import subprocess
 import time
 from pathlib import Path
 
-import numpy as np
 import torch
 
 from grasp.data.taskgrasp import Sample, TaskGraspData
 from grasp.experiments import distributed
 from grasp.experiments.config import RunConfig
 from grasp.experiments.metrics import summary
-from grasp.experiments.samples import GraspItem, Inputs, epoch_order, group_items, sample_seed
+from grasp.experiments.samples import Inputs, epoch_order, group_items, sample_seed
 from kg.errors import TogError
 
 
