@@ -1,7 +1,10 @@
-"""Test helpers: a real Oxigraph SPARQL server on 127.0.0.1, small generated datasets."""
+"""Test helpers: a real Oxigraph SPARQL server on 127.0.0.1, small generated datasets, jobs
+held at a known point (``grasp.hold``) to be killed there."""
 from __future__ import annotations
 
+import os
 import pickle
+import signal
 import shutil
 import socket
 import subprocess
@@ -53,6 +56,36 @@ class OxigraphServer:
             except subprocess.TimeoutExpired:
                 self.proc.kill()
                 self.proc.wait()
+
+
+class HeldJob:
+    """A ``tog`` job started in its own process group with ``TOG_TEST_HOLD=EVENT:N``.
+
+    The constructor returns once the job has reached that point and holds there (it has written
+    the hold line on stderr); :meth:`kill` then sends ``SIGKILL`` to the whole group (workers
+    included). If the job ends without reaching the point, the constructor fails with its stderr.
+    """
+
+    def __init__(self, cmd: list[str], event: str, n: int = 1, cwd: Path | None = None):
+        env = dict(os.environ, TOG_TEST_HOLD=f"{event}:{n}")
+        self.proc = subprocess.Popen(cmd, cwd=cwd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                                     text=True, start_new_session=True)
+        seen = []
+        expected = f"tog-hold {event} {n}"
+        for line in self.proc.stderr:  # blocks until the job writes a line or exits
+            if line.strip() == expected:
+                return
+            seen.append(line)
+        self.proc.wait()
+        raise AssertionError(f"job ended (exit {self.proc.returncode}) before {event}:{n}: {''.join(seen)[-2000:]}")
+
+    def kill(self) -> None:
+        try:
+            os.killpg(self.proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        self.proc.wait()
+        self.proc.stderr.close()
 
 
 def write_misc_pkl(root: Path, counts: dict[str, int]) -> Path:

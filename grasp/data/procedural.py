@@ -32,6 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
+from grasp import hold
 from grasp.data import annotate, rules
 from grasp.data.taskgrasp import TaskGraspData
 
@@ -57,10 +58,27 @@ PRESETS = {
 }
 
 
+def generator_digest(preset: str = "default", seed: int = 0) -> str:
+    """Digest of everything that decides the dataset built with ``preset`` and ``seed``: the
+    generating code, the parameters, the ontology and the numerical libraries
+    (:mod:`grasp.data.generator_identity`)."""
+    from dataclasses import asdict
+
+    from grasp.data.generator_identity import generator_digest as digest
+
+    if preset not in PRESETS:
+        from kg.errors import TogError
+
+        raise TogError(f"unknown preset {preset!r}; use one of {', '.join(PRESETS)}")
+    return digest({"format": VERSION, "preset": asdict(PRESETS[preset]), "seed": seed})
+
+
 def default_dir(preset: str = "default", seed: int = 0) -> Path:
+    """The cache folder of the embedded dataset: named by the generator digest, so that changed
+    generator code builds a new dataset instead of reusing an old one."""
     from kg.cache import cache_dir
 
-    return cache_dir() / "data" / f"taskgrasp-procedural-v{VERSION}-{preset}-seed{seed}"
+    return cache_dir() / "data" / f"taskgrasp-procedural-{preset}-seed{seed}-{generator_digest(preset, seed)[:16]}"
 
 
 @dataclass(frozen=True)
@@ -240,6 +258,18 @@ def make(out: str | Path | None = None, preset: str = "default", seed: int = 0, 
     out = Path(out) if out else default_dir(preset, seed)
     (out / "taskgrasp" / "scans").mkdir(parents=True, exist_ok=True)
     (out / "synthetic").mkdir(parents=True, exist_ok=True)
+    digest = generator_digest(preset, seed)
+    claim = out / "synthetic" / "generator.json"
+    if claim.is_file():
+        try:
+            previous = json.loads(claim.read_text(encoding="utf-8")).get("digest")
+        except ValueError:
+            previous = None
+        if previous != digest:
+            raise TogError(f"{out} holds a dataset built by other generator code or settings "
+                           f"(digest {str(previous)[:16]}, now {digest[:16]}); remove it or build into another folder")
+    else:
+        _atomic_text(claim, json.dumps({"digest": digest, "preset": preset, "seed": seed}, indent=2))
     plan = object_plan(p, seed)
     records = {o.name: r for o in plan if (r := _done(out, o.name)) is not None}
     todo = [(o, str(out), p.candidates) for o in plan if o.name not in records]
@@ -251,13 +281,15 @@ def make(out: str | Path | None = None, preset: str = "default", seed: int = 0, 
                 for rec in pool.map(_build, todo):
                     records[rec["name"]] = rec
                     bar.update()
+                    hold.reached("object")
         else:
             for args in todo:
                 rec = _build(args)
                 records[rec["name"]] = rec
                 bar.update()
+                hold.reached("object")
     bar.close()
-    write_labels(out, [records[o.name] for o in plan], p, seed)
+    write_labels(out, [records[o.name] for o in plan], p, seed, digest)
     short = {n: len(r["held"]) for n, r in records.items() if len(r["held"]) < N_ANNOTATED}
     if short and progress:
         print(f"note: {len(short)} objects have fewer than {N_ANNOTATED} annotated grasps (the sampler found fewer): "
@@ -276,7 +308,7 @@ def _atomic_text(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
-def write_labels(out: Path, records: list[dict], preset: Preset, seed: int) -> None:
+def write_labels(out: Path, records: list[dict], preset: Preset, seed: int, digest: str) -> None:
     """task1/task2 results, misc.pkl and the side records, from the per-object records."""
     t1 = [f"{r['name']}-{t}-{lab}" for r in records for t, lab in sorted(r["stage1"].items())]
     t2 = []
@@ -298,7 +330,8 @@ def write_labels(out: Path, records: list[dict], preset: Preset, seed: int) -> N
     votes = ["object\tgrasp\ttask\ta1\ta2\ta3"] + ["\t".join(map(str, v)) for r in records for v in r["votes"]]
     _atomic_text(out / "synthetic" / "stage2_votes.tsv", "\n".join(votes) + "\n")
     _atomic_text(out / "synthetic" / "dataset.json", json.dumps({
-        "generator": "tog procedural TaskGrasp", "version": VERSION, "preset": preset.name, "seed": seed,
+        "generator": "tog procedural TaskGrasp", "version": VERSION, "generator_digest": digest,
+        "preset": preset.name, "seed": seed, "grasps": sum(len(r["held"]) for r in records),
         "objects": len(records), "classes": len({r["synset"] for r in records}),
         "grasps_per_object": {r["name"]: len(r["held"]) for r in records if len(r["held"]) < N_ANNOTATED},
     }, indent=2))

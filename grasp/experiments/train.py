@@ -22,6 +22,7 @@ from pathlib import Path
 
 import torch
 
+from grasp import hold
 from grasp.data.taskgrasp import Sample, TaskGraspData
 from grasp.experiments import distributed
 from grasp.experiments.config import RunConfig
@@ -199,6 +200,7 @@ def run(cfg: RunConfig, out: str | Path, *, progress: bool = True, data: TaskGra
             "code": {"git_commit": git_commit()}, "versions": versions(),
         }
         write_json(out / "metrics.json", doc)
+        hold.reached("run")
         return doc
     finally:
         distributed.finish(world)
@@ -262,6 +264,7 @@ def _train(cfg: RunConfig, model, inputs: Inputs, train_samples: list[Sample], o
         if world.main:
             save_checkpoint(ckpt, {"model": model.state_dict(), "optimizer": opt.state_dict(),
                                    "epoch": epoch + 1, "config": cfg.to_json()})
+            hold.reached("checkpoint")
         if world.size > 1:
             torch.distributed.barrier()
     return cfg.epochs

@@ -2,10 +2,8 @@
 from __future__ import annotations
 
 import shutil
-import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -13,6 +11,7 @@ import pytest
 
 from grasp.data import procedural, splits, stats, taskgrasp
 from grasp.data.rules import ROLES
+from tests.helpers import HeldJob
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -38,6 +37,10 @@ def test_written_in_the_release_format(tiny):
     assert np.abs(d.grasps(obj)[:, :3, 3]).max() < 0.4
     for kind in ("instance", "class", "task"):
         assert len(splits.read_splits(d, kind)) == 4
+    import json
+
+    record = json.loads((tiny / "synthetic" / "dataset.json").read_text())
+    assert record["generator_digest"] == procedural.generator_digest("tiny", 0) and record["grasps"] == 150
 
 
 def test_labels_follow_the_part_rules(tiny):
@@ -77,12 +80,8 @@ def _labels(root: Path) -> tuple[str, str]:
 def test_kill_9_then_resume_gives_the_same_dataset(tiny, tmp_path):
     out = tmp_path / "ds"
     cmd = [sys.executable, "-m", "cli.main", "data", "make", "--preset", "tiny", "--out", str(out), "--quiet", "--workers", "1"]
-    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    deadline = time.time() + 120
-    while time.time() < deadline and len(list((out / "synthetic").glob("*/parts.json"))) < 2:
-        time.sleep(0.05)
-    proc.send_signal(signal.SIGKILL)
-    proc.wait()
+    HeldJob(cmd, "object", 2, cwd=ROOT).kill()  # killed right after the second object was built
+    assert len(list((out / "synthetic").glob("*/parts.json"))) == 2
     assert not (out / "taskgrasp" / "task2_results.txt").exists()
     r = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr[-1500:]

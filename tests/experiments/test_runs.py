@@ -3,10 +3,8 @@ from __future__ import annotations
 
 import json
 import os
-import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -16,6 +14,7 @@ import torch
 from grasp.experiments.config import RunConfig
 from grasp.experiments.train import RunError, load_checkpoint, read_predictions, run
 from tests.data.conftest import write_miniature
+from tests.helpers import HeldJob
 
 ROOT = Path(__file__).resolve().parents[2]
 TOG = [sys.executable, "-m", "cli.main"]
@@ -83,16 +82,10 @@ def test_kill_9_then_resume_gives_the_uninterrupted_model(mini, tmp_path):
     ref = tmp_path / "ref"
     assert subprocess.run(_train_cmd(mini, ref), cwd=ROOT, capture_output=True).returncode == 0
     out = tmp_path / "killed"
-    proc = subprocess.Popen(_train_cmd(mini, out), cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    deadline = time.time() + 240
-    while time.time() < deadline and not (out / "checkpoint.pt").exists():
-        time.sleep(0.05)
-    time.sleep(0.3)
-    proc.send_signal(signal.SIGKILL)
-    proc.wait()
+    HeldJob(_train_cmd(mini, out), "checkpoint", 2, cwd=ROOT).kill()  # killed right after epoch 2's checkpoint
     assert not (out / "metrics.json").exists()
     epoch = load_checkpoint(out / "checkpoint.pt")["epoch"]
-    assert 1 <= epoch < 4
+    assert epoch == 2
     r = subprocess.run(_train_cmd(mini, out), cwd=ROOT, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     a, b = load_checkpoint(ref / "checkpoint.pt")["model"], load_checkpoint(out / "checkpoint.pt")["model"]

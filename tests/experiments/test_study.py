@@ -3,10 +3,8 @@ from __future__ import annotations
 
 import csv
 import json
-import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -15,6 +13,7 @@ from grasp.experiments.config import RunConfig
 from grasp.experiments.report import write_report
 from grasp.experiments.study import RANDOM_SEEDS, StudyConfig, run_study
 from tests.data.conftest import write_miniature
+from tests.helpers import HeldJob
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -60,14 +59,9 @@ def test_killed_study_resumes_without_redoing_finished_runs(mini, tmp_path):
     cmd = [sys.executable, "-m", "cli.main", "ablate", "--models", "gcngrasp,random", "--variants", "tasks+wordnet",
            "--splits", "instance", "--folds", "0-3", "--preset", "tiny", "--epochs", "1", "--batch-size", "8",
            "--train-samples", "16", "--data", str(mini), "--quiet", "-o", str(out)]
-    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    deadline = time.time() + 300
-    while time.time() < deadline and len(list(out.glob("runs/*/metrics.json"))) < 2:
-        time.sleep(0.05)
-    proc.send_signal(signal.SIGKILL)
-    proc.wait()
+    HeldJob(cmd, "run", 2, cwd=ROOT).kill()  # killed right after the second run's metrics were written
     done = {p: p.stat().st_mtime_ns for p in out.glob("runs/*/metrics.json")}
-    assert 2 <= len(done) < 4 + 4 * RANDOM_SEEDS
+    assert len(done) == 2
     r = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr[-2000:]
     assert "Table 2, held-out instance" in r.stdout

@@ -116,8 +116,8 @@ def test_locked_store_is_one_clear_line(tmp_path):
     store = tmp_path / "kgstore"
     assert _tog("--kg", f"oxigraph:{store}", "kg", "init").returncode == 0
     holder = subprocess.Popen(
-        [sys.executable, "-c", f"import pyoxigraph, time; s = pyoxigraph.Store({str(store)!r}); print('ok', flush=True); time.sleep(60)"],
-        stdout=subprocess.PIPE, text=True,
+        [sys.executable, "-c", f"import pyoxigraph, sys; s = pyoxigraph.Store({str(store)!r}); print('ok', flush=True); sys.stdin.read()"],
+        stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,  # holds the store until killed
     )
     try:
         assert holder.stdout.readline().strip() == "ok"

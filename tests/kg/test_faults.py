@@ -7,7 +7,7 @@ import os
 import signal
 import subprocess
 import sys
-import time
+import threading
 from pathlib import Path
 
 import pytest
@@ -72,12 +72,16 @@ def test_kill_9_during_store_transactions_never_leaves_half_a_change(tmp_path):
         "classes = sorted(n for n, x in base.nodes.items() if x.type == 'class')\n"
         "for i in range(200):\n    big.add_edge(Edge(classes[i % 75], 'used_for', tasks[i % 56], 'generated:x', 0.5))\n"
         "print('ready', flush=True)\n"
-        "while True:\n    g.replace(big)\n    g.replace(base)\n"
+        "i = 0\n"
+        "while True:\n    print('replacing', i, flush=True)\n    g.replace(big if i % 2 == 0 else base)\n    i += 1\n"
     )
-    for delay in (0.3, 0.9, 1.7):
+    # killed while its n-th transaction is under way (it announced it and began it): the point of
+    # the kill is set by the child's progress, not by a sleep
+    for n in (1, 2, 5):
         child = subprocess.Popen([sys.executable, "-c", code], cwd=ROOT, stdout=subprocess.PIPE, text=True)
         assert child.stdout.readline().strip() == "ready"
-        time.sleep(delay)
+        for _ in range(n):
+            assert child.stdout.readline().startswith("replacing")
         child.send_signal(signal.SIGKILL)
         child.wait()
         g = kg.open(f"oxigraph:{store}")
@@ -116,12 +120,20 @@ def test_second_writer_waits_and_keeps_the_first_writers_change(tmp_path):
     code = (
         "import time, kg\nfrom kg import edit\nfrom kg.files import writer_lock\n"
         f"g = kg.open({str(f)!r})\nchange = edit.add_task(g.data(), 'alpha')\n"
-        f"with writer_lock({str(f)!r}):\n    print('locked', flush=True)\n    time.sleep(1.5)\n"
+        f"with writer_lock({str(f)!r}):\n    print('locked', flush=True)\n    sys.stdin.readline()\n"
         "g.apply(change)\nprint('done', flush=True)\n"
     )
-    other = subprocess.Popen([sys.executable, "-c", code], cwd=ROOT, stdout=subprocess.PIPE, text=True)
+    code = "import sys\n" + code
+    other = subprocess.Popen([sys.executable, "-c", code], cwd=ROOT, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                             text=True)
     assert other.stdout.readline().strip() == "locked"
-    mine.apply(edit.add_task(mine.data(), "beta"))  # waits for the lock
+    writer = threading.Thread(target=lambda: mine.apply(edit.add_task(mine.data(), "beta")))
+    writer.start()
+    writer.join(0.5)
+    assert writer.is_alive()  # it cannot have finished: the other process holds the lock until told
+    other.stdin.write("release\n")  # the other writer releases the lock, then applies its own change
+    other.stdin.flush()
+    writer.join()
     assert other.stdout.readline().strip() == "done"
     other.wait()
     names = kg.open(str(f)).data().nodes
@@ -135,8 +147,8 @@ def test_locked_file_fails_clearly_after_the_timeout(tmp_path, monkeypatch):
     _init(str(f))
     holder = subprocess.Popen(
         [sys.executable, "-c",
-         f"import time\nfrom kg.files import writer_lock\nwith writer_lock({str(f)!r}):\n    print('x', flush=True)\n    time.sleep(30)"],
-        cwd=ROOT, stdout=subprocess.PIPE, text=True)
+         f"import sys\nfrom kg.files import writer_lock\nwith writer_lock({str(f)!r}):\n    print('x', flush=True)\n    sys.stdin.read()"],
+        cwd=ROOT, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)  # holds the lock until killed
     try:
         assert holder.stdout.readline().strip() == "x"
         monkeypatch.setattr(files, "LOCK_TIMEOUT_S", 0.5)
