@@ -6,7 +6,7 @@ PY    := $(VENV)/bin/python
 TOG   := $(VENV)/bin/tog
 STAMP := $(VENV)/.tog-installed
 
-.PHONY: setup test demo bench clean ontology
+.PHONY: setup test demo bench docs clean ontology
 
 setup: $(STAMP)
 
@@ -29,6 +29,10 @@ demo: setup
 
 bench: setup
 	$(PY) bench/run_all.py
+
+# Regenerate the README's dataset and default-study figures from a clean build of this code.
+docs: setup
+	$(PY) scripts/make_docs.py
 
 # Regenerate the shipped ontology from the paper's appendix tables.
 ontology: setup

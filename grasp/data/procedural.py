@@ -35,6 +35,7 @@ import numpy as np
 from grasp import hold
 from grasp.data import annotate, rules
 from grasp.data.taskgrasp import TaskGraspData
+from kg.files import atomic_write, cache_dir
 
 VERSION = 1
 N_CANDIDATES = 600  # stable grasps sampled per object (the paper)
@@ -76,9 +77,7 @@ def generator_digest(preset: str = "default", seed: int = 0) -> str:
 def default_dir(preset: str = "default", seed: int = 0) -> Path:
     """The cache folder of the embedded dataset: named by the generator digest, so that changed
     generator code builds a new dataset instead of reusing an old one."""
-    from kg.cache import cache_dir
-
-    return cache_dir() / "data" / f"taskgrasp-procedural-{preset}-seed{seed}-{generator_digest(preset, seed)[:16]}"
+    return cache_dir("data") / f"taskgrasp-procedural-{preset}-seed{seed}-{generator_digest(preset, seed)[:16]}"
 
 
 @dataclass(frozen=True)
@@ -151,9 +150,9 @@ def held_parts(points: np.ndarray, roles: np.ndarray, pose: np.ndarray, object_l
 
 def build_object(plan: Planned, out: Path, candidates: int) -> dict:
     """Build one object into ``out`` (its scan and side folders); returns its label record."""
-    from grasp.catalog import make_instance
+    from grasp.objects.catalog import make_instance
     from grasp.sampler import sample_grasps, select
-    from grasp.views import fused_cloud
+    from grasp.objects.views import fused_cloud
 
     name, synset, seed = plan.name, plan.synset, plan.seed
     rng = np.random.default_rng(seed)
@@ -269,7 +268,7 @@ def make(out: str | Path | None = None, preset: str = "default", seed: int = 0, 
             raise TogError(f"{out} holds a dataset built by other generator code or settings "
                            f"(digest {str(previous)[:16]}, now {digest[:16]}); remove it or build into another folder")
     else:
-        _atomic_text(claim, json.dumps({"digest": digest, "preset": preset, "seed": seed}, indent=2))
+        atomic_write(claim, json.dumps({"digest": digest, "preset": preset, "seed": seed}, indent=2))
     plan = object_plan(p, seed)
     records = {o.name: r for o in plan if (r := _done(out, o.name)) is not None}
     todo = [(o, str(out), p.candidates) for o in plan if o.name not in records]
@@ -302,12 +301,6 @@ def make(out: str | Path | None = None, preset: str = "default", seed: int = 0, 
     return out
 
 
-def _atomic_text(path: Path, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, path)
-
-
 def write_labels(out: Path, records: list[dict], preset: Preset, seed: int, digest: str) -> None:
     """task1/task2 results, misc.pkl and the side records, from the per-object records."""
     t1 = [f"{r['name']}-{t}-{lab}" for r in records for t, lab in sorted(r["stage1"].items())]
@@ -321,15 +314,12 @@ def write_labels(out: Path, records: list[dict], preset: Preset, seed: int, dige
     wn2name = {}
     for r in records:
         wn2name.setdefault(r["synset"], r["synset"].split(".")[0])
-    tmp = root / ".misc.pkl.tmp"
-    with open(tmp, "wb") as fh:
-        pickle.dump((wn2name, {}, {}, name2wn), fh, protocol=4)
-    os.replace(tmp, root / "misc.pkl")
-    _atomic_text(root / "task1_results.txt", "\n".join(t1) + "\n")
-    _atomic_text(root / "task2_results.txt", "\n".join(t2) + "\n")
+    atomic_write(root / "misc.pkl", pickle.dumps((wn2name, {}, {}, name2wn), protocol=4))
+    atomic_write(root / "task1_results.txt", "\n".join(t1) + "\n")
+    atomic_write(root / "task2_results.txt", "\n".join(t2) + "\n")
     votes = ["object\tgrasp\ttask\ta1\ta2\ta3"] + ["\t".join(map(str, v)) for r in records for v in r["votes"]]
-    _atomic_text(out / "synthetic" / "stage2_votes.tsv", "\n".join(votes) + "\n")
-    _atomic_text(out / "synthetic" / "dataset.json", json.dumps({
+    atomic_write(out / "synthetic" / "stage2_votes.tsv", "\n".join(votes) + "\n")
+    atomic_write(out / "synthetic" / "dataset.json", json.dumps({
         "generator": "tog procedural TaskGrasp", "version": VERSION, "generator_digest": digest,
         "preset": preset.name, "seed": seed, "grasps": sum(len(r["held"]) for r in records),
         "objects": len(records), "classes": len({r["synset"] for r in records}),

@@ -1,0 +1,92 @@
+"""Is the procedural dataset the same on every CPU? Build a sample of the default preset's objects
+under different numerical set-ups and compare what comes out.
+
+Each set-up runs in a fresh process (the variables take effect at library load): the BLAS thread
+count, OpenBLAS kernels for another CPU generation (``OPENBLAS_CORETYPE``), and numpy's SIMD
+dispatch limited to the x86-64 baseline (``NPY_DISABLE_CPU_FEATURES``). For every object it
+compares the fused cloud, the sampled grasp poses, the candidate count and the labels (Stage 1
+and Stage 2), and prints one table row per set-up.
+
+    python scripts/check_determinism.py [--objects 12] [--json out.json]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+SETUPS = {
+    "reference (as installed, 2 threads)": {},
+    "1 BLAS/OpenMP thread": {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"},
+    "OpenBLAS Prescott kernels (SSE3)": {"OPENBLAS_CORETYPE": "Prescott"},
+    "OpenBLAS Haswell kernels (AVX2)": {"OPENBLAS_CORETYPE": "Haswell"},
+    "numpy SIMD at the x86-64-v2 baseline": {"NPY_DISABLE_CPU_FEATURES": "AVX2 FMA3 AVX512F AVX512CD AVX512_SKX "
+                                             "AVX512_CLX AVX512_CNL AVX512_ICL AVX512_SPR F16C"},
+}
+
+CHILD = r"""
+import hashlib, json, sys, tempfile
+from pathlib import Path
+import numpy as np
+from grasp.data import procedural
+plan = procedural.object_plan(procedural.PRESETS["default"], 0)
+idx = json.loads(sys.argv[1])
+out = Path(tempfile.mkdtemp())
+(out / "taskgrasp" / "scans").mkdir(parents=True); (out / "synthetic").mkdir()
+res = {}
+for i in idx:
+    rec = procedural.build_object(plan[i], out, procedural.N_CANDIDATES)
+    scan = out / "taskgrasp" / "scans" / plan[i].name
+    h = lambda a: hashlib.sha256(np.ascontiguousarray(a).tobytes()).hexdigest()[:16]
+    res[plan[i].name] = {"cloud": h(np.load(scan / "fused_pc_clean.npy")),
+                         "grasps": h(np.load(scan / "fused_grasps_clean.npy")),
+                         "candidates": rec["candidates"], "annotated": len(rec["held"]),
+                         "labels": hashlib.sha256(json.dumps([rec["stage1"], rec["stage2"]], sort_keys=True).encode()).hexdigest()[:16]}
+import threadpoolctl
+res["_blas"] = [(p.get("internal_api"), p.get("architecture"), p.get("num_threads")) for p in threadpoolctl.threadpool_info()]
+print(json.dumps(res))
+"""
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--objects", type=int, default=12, help="objects spread over the 190 of the default preset")
+    ap.add_argument("--json", default=None, help="write the full comparison here")
+    args = ap.parse_args(argv)
+    n = 190
+    idx = sorted({round(i * (n - 1) / max(1, args.objects - 1)) for i in range(args.objects)})
+    results = {}
+    for name, extra in SETUPS.items():
+        env = {k: v for k, v in os.environ.items() if k not in ("OPENBLAS_CORETYPE", "NPY_DISABLE_CPU_FEATURES")}
+        env.update(extra)
+        r = subprocess.run([sys.executable, "-c", CHILD, json.dumps(idx)], cwd=ROOT, env=env, capture_output=True,
+                           text=True)
+        if r.returncode != 0:
+            print(f"{name}: failed: {r.stderr.strip().splitlines()[-1] if r.stderr.strip() else r.returncode}")
+            continue
+        results[name] = json.loads(r.stdout.strip().splitlines()[-1])
+    ref_name = next(iter(results))
+    ref = results[ref_name]
+    objs = [k for k in ref if not k.startswith("_")]
+    print(f"{len(objs)} objects of the default preset: {', '.join(objs)}\n")
+    print("| set-up | BLAS kernel | clouds equal | grasp poses equal | candidate counts equal | labels equal |")
+    print("|---|---|---|---|---|---|")
+    for name, res in results.items():
+        def same(key):
+            return sum(res[o][key] == ref[o][key] for o in objs)
+        blas = ", ".join(sorted({str(b[1]) for b in res["_blas"] if b[0] == "openblas"})) or "-"
+        print(f"| {name} | {blas} | {same('cloud')}/{len(objs)} | {same('grasps')}/{len(objs)} | "
+              f"{sum(res[o]['candidates'] == ref[o]['candidates'] and res[o]['annotated'] == ref[o]['annotated'] for o in objs)}/{len(objs)} | "
+              f"{same('labels')}/{len(objs)} |")
+    if args.json:
+        Path(args.json).write_text(json.dumps(results, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
