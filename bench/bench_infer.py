@@ -34,10 +34,10 @@ def main() -> None:
 
     import kg
     from grasp import scene
-    from grasp.catalog import make_instance
+    from grasp.objects.catalog import make_instance
     from grasp.model import build_model, preset, text_embeddings
     from grasp.sampler import sample_grasps, select
-    from grasp.views import tabletop_scene
+    from grasp.objects.views import tabletop_scene
 
     cloud, _ = tabletop_scene(make_instance("mug.n.04", 3), seed=3)
     tmp = Path(tempfile.mkdtemp()) / "scene.npy"

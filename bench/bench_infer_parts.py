@@ -32,12 +32,12 @@ def main() -> None:
     args = ap.parse_args()
 
     import kg
-    from grasp.catalog import CATALOG, make_instance
+    from grasp.objects.catalog import CATALOG, make_instance
     from grasp.data import rules
     from grasp.data.procedural import held_parts
     from grasp.infer import ensure_default_model, load_model
     from grasp.sampler import sample_grasps, select
-    from grasp.views import fused_cloud
+    from grasp.objects.views import fused_cloud
 
     run_dir = Path(args.checkpoint) if args.checkpoint else ensure_default_model()
     model, cfg, adj, g = load_model(run_dir)

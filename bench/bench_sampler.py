@@ -1,7 +1,7 @@
 """Speed of the grasp sampler: 600 candidates on a 4096-point object, median over repeats.
 
     python bench/bench_sampler.py [--object mug] [--repeats 5] [-o result.json]
-    python bench/bench_sampler.py --object saucepan.n.01      # a grasp.catalog class
+    python bench/bench_sampler.py --object saucepan.n.01      # a grasp.objects.catalog class
 
 Prints the median wall time, the median process CPU time (``time.process_time``: the machine may
 be shared, so wall time alone overstates the cost when other jobs load it), the load average, and
@@ -19,12 +19,13 @@ import time
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from grasp.sampler import STAGES, sample_grasps  # noqa: E402
-from grasp.synthetic import KINDS, make_object, sample_cloud  # noqa: E402
+from grasp.objects.mesh import sample_cloud  # noqa: E402
+from grasp.objects.toys import KINDS, make_object  # noqa: E402
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--object", default="mug", help=f"one of {', '.join(KINDS)} or a grasp.catalog synset")
+    ap.add_argument("--object", default="mug", help=f"one of {', '.join(KINDS)} or a grasp.objects.catalog synset")
     ap.add_argument("--points", type=int, default=4096)
     ap.add_argument("-n", type=int, default=600)
     ap.add_argument("--repeats", type=int, default=5)
@@ -33,7 +34,7 @@ def main() -> None:
     if args.object in KINDS:
         mesh, _, _ = make_object(args.object, seed=0)
     else:
-        from grasp.catalog import make_instance
+        from grasp.objects.catalog import make_instance
 
         mesh = make_instance(args.object, 0).mesh
     pts, _ = sample_cloud(mesh, args.points, seed=0)

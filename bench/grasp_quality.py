@@ -1,7 +1,7 @@
 """Quality and coverage of sampled grasps, checked against the synthetic objects' meshes.
 
     python bench/grasp_quality.py [--kinds mug,knife,spatula,pan] [--seeds 0,1] [-o result.json]
-    python bench/grasp_quality.py --kinds mug.n.04,saucepan.n.01 --seeds 0   # grasp.catalog classes
+    python bench/grasp_quality.py --kinds mug.n.04,saucepan.n.01 --seeds 0   # grasp.objects.catalog classes
 
 For each object: sample 600 grasps on a 4096-point cloud, check each against the MESH
 (collision-free, antipodal; see grasp/mesh_checks.py) and report, per part, the share of grasps
@@ -22,14 +22,15 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from grasp.mesh_checks import MeshChecker  # noqa: E402
 from grasp.sampler import sample_grasps, select  # noqa: E402
-from grasp.synthetic import KINDS, make_object, part_areas, sample_cloud  # noqa: E402
+from grasp.objects.mesh import part_areas, sample_cloud  # noqa: E402
+from grasp.objects.toys import KINDS, make_object  # noqa: E402
 
 
 def build(kind: str, seed: int):
-    """``(mesh, triangle labels, part names)`` of a synthetic kind or of a ``grasp.catalog`` synset."""
+    """``(mesh, triangle labels, part names)`` of a synthetic kind or of a ``grasp.objects.catalog`` synset."""
     if kind in KINDS:
         return make_object(kind, seed=seed)
-    from grasp.catalog import make_instance
+    from grasp.objects.catalog import make_instance
 
     obj = make_instance(kind, seed)
     return obj.mesh, obj.triangle_labels, list(obj.part_names)

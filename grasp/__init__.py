@@ -1,11 +1,18 @@
-"""tog's grasp layer: conventions, an antipodal 6-DOF sampler, scene preprocessing, pictures.
+"""tog's grasp layer: grasp geometry and sampling, the procedural object factory, data, models.
 
-Modules (import them directly; this package imports nothing heavy):
+Subpackages and modules (import them directly; this package imports nothing heavy):
 
+Grasp geometry
 - :mod:`grasp.geometry`: gripper frame (approach +x, closing y), :class:`HandGeometry`, transforms;
-- :mod:`grasp.sampler`: ``sample_grasps(cloud, n=600, seed=0)`` and ``select(poses, k)``;
+- :mod:`grasp.sampler`: ``sample_grasps(cloud, n=600, seed=0)`` and ``select(poses, k)``, in stages
+  (normals, seeds, collision, antipodal, the driver);
 - :mod:`grasp.scene`: reading clouds, voxel down-sampling, table removal, DBSCAN, object choice;
 - :mod:`grasp.mesh_checks`: collision-free / antipodal checks of grasps against a mesh;
-- :mod:`grasp.render`: PNG pictures of grasps (open3d offscreen or matplotlib);
-- :mod:`grasp.synthetic`: part-labelled synthetic objects (mug, knife, spatula, pan).
+- :mod:`grasp.render`: PNG pictures of grasps (open3d offscreen or matplotlib).
+
+Objects, data, learning
+- :mod:`grasp.objects`: procedural part-labelled objects (primitives, shape families, the catalog
+  of 75 classes, simulated camera views, a small toy set);
+- :mod:`grasp.data`: the TaskGrasp reader, the procedural dataset build, splits and statistics;
+- :mod:`grasp.model`, :mod:`grasp.experiments`, :mod:`grasp.infer`: networks, studies, inference.
 """

@@ -71,7 +71,7 @@ class MeshChecker:
     ):
         import open3d as o3d
 
-        from grasp.synthetic import sample_cloud
+        from grasp.objects.mesh import sample_cloud
 
         if len(mesh.triangles) == 0:
             raise ValueError("the mesh has no triangles")

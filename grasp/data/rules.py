@@ -22,7 +22,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-ROLES = ("handle", "working", "opening", "body")
+from grasp.objects.parts import ROLES
 
 INTENT_OF_TASK = {
     # using the working part: hold the handle, keep the working part free

@@ -5,7 +5,8 @@ import pytest
 
 @pytest.fixture(scope="session")
 def mug():
-    from grasp.synthetic import make_object, sample_cloud
+    from grasp.objects.mesh import sample_cloud
+    from grasp.objects.toys import make_object
 
     mesh, labels, names = make_object("mug", seed=0)
     pts, tri = sample_cloud(mesh, 4096, seed=0)

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from grasp.catalog import CATALOG, FAMILIES, ROLES, classes, draw_params, make_instance
+from grasp.objects.catalog import CATALOG, FAMILIES, ROLES, classes, draw_params, make_instance
 from grasp.errors import UnknownObjectError
 
 SEEDS = (0, 1)
@@ -103,6 +103,6 @@ def test_importing_the_catalog_is_cheap():
     import subprocess
     import sys
 
-    code = "import sys, grasp.catalog; print('open3d' in sys.modules)"
+    code = "import sys, grasp.objects.catalog; print('open3d' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"

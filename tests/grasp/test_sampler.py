@@ -34,7 +34,8 @@ def test_grasps_hold_the_object_and_pass_the_mesh_check(mug, mug_grasps):
 
 
 def test_thin_blade_gets_grasps():
-    from grasp.synthetic import make_object, sample_cloud
+    from grasp.objects.mesh import sample_cloud
+    from grasp.objects.toys import make_object
 
     mesh, labels, names = make_object("knife", seed=0)
     pts, tri = sample_cloud(mesh, 4096, seed=0)
@@ -80,7 +81,7 @@ def test_rgb_columns_accepted(mug):
 
 def test_object_too_big_for_the_hand_has_no_grasps():
     # a solid 40 cm cube: wider than the 14 cm opening everywhere
-    from grasp.synthetic import sample_cloud
+    from grasp.objects.mesh import sample_cloud
     import open3d as o3d
 
     cube = o3d.geometry.TriangleMesh.create_box(0.4, 0.4, 0.4)
@@ -102,7 +103,7 @@ def test_refined_normals_keep_the_face_of_a_thin_plate():
     from scipy.spatial import cKDTree
 
     from grasp.sampler import estimate_normals, refine_normals
-    from grasp.synthetic import sample_cloud
+    from grasp.objects.mesh import sample_cloud
     import open3d as o3d
 
     plate = o3d.geometry.TriangleMesh.create_box(0.08, 0.05, 0.002)
@@ -127,7 +128,7 @@ def test_bad_config_rejected():
 
 def test_projection_matches_matmul():
     # the sampler projects clouds without BLAS (a threaded BLAS stalls on a loaded machine)
-    from grasp.sampler import _project
+    from grasp.sampler.ragged import project as _project
 
     rng = np.random.default_rng(0)
     axes = rng.normal(size=(7, 3)).astype(np.float32)
@@ -138,8 +139,8 @@ def test_projection_matches_matmul():
 def test_saucepan_grasps_clear_the_rim():
     # a pan's palm face meets its rim and its wall-bottom corner between the cloud's points: the
     # wider palm and height margins keep >= 95% of the grasps collision-free and antipodal
-    from grasp.catalog import make_instance
-    from grasp.synthetic import sample_cloud
+    from grasp.objects.catalog import make_instance
+    from grasp.objects.mesh import sample_cloud
 
     obj = make_instance("saucepan.n.01", 0)
     pts, _ = sample_cloud(obj.mesh, 4096, seed=0)
@@ -152,7 +153,8 @@ def test_saucepan_grasps_clear_the_rim():
 def test_mug_handle_gets_grasps():
     # the handle is a 5-6.5 mm tube in front of the body: the deepest hand closes on the body, the
     # shallower ones (SamplerConfig.shallow_tips) and coverage-first seeds must reach the handle
-    from grasp.synthetic import make_object, sample_cloud
+    from grasp.objects.mesh import sample_cloud
+    from grasp.objects.toys import make_object
 
     mesh, labels, names = make_object("mug", seed=1)
     pts, _ = sample_cloud(mesh, 4096, seed=1)

@@ -2,9 +2,9 @@
 import numpy as np
 import pytest
 
-from grasp.catalog import CATALOG, FAMILIES, make_instance
-from grasp.synthetic import part_areas
-from grasp.views import camera_poses, fused_cloud, render
+from grasp.objects.catalog import CATALOG, FAMILIES, make_instance
+from grasp.objects.mesh import part_areas
+from grasp.objects.views import camera_poses, fused_cloud, render
 
 # one class per family (plus a tiny object)
 SAMPLE = ("mug.n.04", "cereal_bowl.n.01", "ladle.n.01", "knife.n.01", "tongs.n.01", "bottle.n.01", "book.n.02", "rolling_pin.n.01", "fork.n.01")

@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from grasp.catalog import make_instance
-from grasp.views import tabletop_scene
+from grasp.objects.catalog import make_instance
+from grasp.objects.views import tabletop_scene
 
 ROOT = Path(__file__).resolve().parents[2]
 TOG = [sys.executable, "-m", "cli.main"]

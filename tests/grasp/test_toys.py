@@ -2,7 +2,8 @@ import numpy as np
 import pytest
 
 from grasp.errors import UnknownObjectError
-from grasp.synthetic import KINDS, make_object, part_areas, sample_cloud
+from grasp.objects.mesh import part_areas, sample_cloud
+from grasp.objects.toys import KINDS, make_object
 
 
 @pytest.mark.parametrize("kind", KINDS)

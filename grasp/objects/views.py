@@ -8,7 +8,7 @@ views and thins the result on a voxel grid to 5-20k points. Nothing is seen from
 object (it stands on ``z = 0``), as in the real data. Colours are the part colours with Lambert
 shading and sensor noise; every point keeps the part label of the triangle it hit.
 
-    obj = grasp.catalog.make_instance("mug.n.04", seed=0)
+    obj = grasp.objects.catalog.make_instance("mug.n.04", seed=0)
     cloud, labels = fused_cloud(obj)           # (N, 6) xyz + rgb 0..255, (N,) part labels
     image = render(obj)                         # (H, W, 3) uint8 picture (for contact sheets)
 """
@@ -91,7 +91,7 @@ def _voxel_thin(points: np.ndarray, size: float, rng) -> np.ndarray:
 
 def fused_cloud(obj, n_views: int = 6, noise: float = 0.001, seed: int = 0,
                 max_points: int = MAX_POINTS, min_points: int = MIN_POINTS):
-    """A fused multi-view capture of ``obj`` (a :class:`grasp.catalog.SyntheticObject`).
+    """A fused multi-view capture of ``obj`` (a :class:`grasp.objects.catalog.SyntheticObject`).
 
     Returns ``(cloud (N, 6) float64, labels (N,) int64)``: xyz in metres (the object's frame, not
     mean-centred) and rgb in 0..255; ``labels`` index ``obj.part_names``. ``noise`` is the depth
@@ -202,7 +202,7 @@ def contact_sheet(path, synsets=None, seeds=(0,), size: int = 200, cols: int = 1
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from grasp.catalog import CATALOG, FAMILIES, make_instance
+    from grasp.objects.catalog import CATALOG, FAMILIES, make_instance
 
     names = list(synsets) if synsets is not None else sorted(CATALOG, key=lambda s: (FAMILIES.index(CATALOG[s].family), s))
     items = [(s, k) for s in names for k in seeds]

@@ -4,7 +4,7 @@
     obj.mesh, obj.triangle_labels, obj.part_names, obj.part_roles, obj.colours
 
 :data:`CATALOG` maps every class synset to a :class:`ClassShape`: its family (one of
-:data:`FAMILIES`), the builder in :mod:`grasp.shapes` and per-class parameter ranges. A range is
+:data:`FAMILIES`), the builder in :mod:`grasp.objects.families` and per-class parameter ranges. A range is
 ``U(lo, hi)`` (uniform float), ``I(lo, hi)`` (integer, both included), ``C(a, b, ...)`` (a choice)
 or a plain value. Instances of one class draw their parameters from these ranges with a seed, so
 they vary; classes differ by family, builder options and ranges. Dimensions are metres; every
@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from grasp.errors import UnknownObjectError
-from grasp.shapes import ROLES
+from grasp.objects.parts import ROLES
 
 __all__ = ["CATALOG", "FAMILIES", "ROLES", "ClassShape", "SyntheticObject", "make_instance", "classes", "family_of", "U", "I", "C"]
 
@@ -72,7 +72,7 @@ class C:
 
 @dataclass(frozen=True)
 class ClassShape:
-    """How one class is built: ``family``, ``builder`` (a key of :data:`grasp.shapes.BUILDERS`),
+    """How one class is built: ``family``, ``builder`` (a key of :data:`grasp.objects.families.BUILDERS`),
     parameter ranges and optional colour choices per part name (palette names, see :data:`PALETTE`)."""
 
     family: str
@@ -240,7 +240,7 @@ def _entry(synset: str) -> ClassShape:
         hint = f" (did you mean {', '.join(close)}?)" if close else ""
         raise UnknownObjectError(
             f"no synthetic shape for object class {synset!r}{hint}; the catalog has {len(CATALOG)} classes, "
-            f"from {min(CATALOG)} to {max(CATALOG)} (grasp.catalog.classes())"
+            f"from {min(CATALOG)} to {max(CATALOG)} (grasp.objects.catalog.classes())"
         ) from None
 
 
@@ -283,8 +283,8 @@ def make_instance(synset: str, seed: int = 0) -> SyntheticObject:
 
     Raises :class:`~grasp.errors.UnknownObjectError` for a synset not in :data:`CATALOG`.
     """
-    from grasp.shapes import BUILDERS
-    from grasp.synthetic import _merge
+    from grasp.objects.families import BUILDERS
+    from grasp.objects.mesh import merge_solids
 
     entry = _entry(synset)
     params = draw_params(synset, seed)
@@ -298,7 +298,7 @@ def make_instance(synset: str, seed: int = 0) -> SyntheticObject:
     lo, hi = allv.min(0), allv.max(0)
     shift = np.array([-(lo[0] + hi[0]) / 2, -(lo[1] + hi[1]) / 2, -lo[2]])
     solids = [(v + shift, t, np.vectorize(remap.get, otypes=[np.int64])(lab)) for v, t, lab in solids]
-    mesh, labels = _merge(solids)
+    mesh, labels = merge_solids(solids)
     colours = _colours(entry, parts, np.random.default_rng([int(seed) & 0xFFFFFFFF, zlib.crc32(synset.encode()), 2]))
     return SyntheticObject(
         synset=synset,

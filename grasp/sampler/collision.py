@@ -1,0 +1,179 @@
+"""Stage 3: collision-free hands. The cloud as every stage sees it (:class:`PreparedCloud`), the
+points each hand sees (:class:`Hands`) and the lateral finger placement and depth search in the
+hand's slab (:class:`Placer`)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from grasp.geometry import HandGeometry
+from grasp.sampler.config import SamplerConfig
+from grasp.sampler.ragged import BIG, project, seg_min, segments
+
+__all__ = ["Hands", "Placer", "PreparedCloud"]
+
+_F = np.float32
+
+
+@dataclass
+class Hands:
+    """The points seen by ``H`` hands, flat, hand after hand (every hand sees at least one).
+
+    X, Y: ``(T,) float32`` approach and closing coordinates relative to the hand's seed; starts
+    ``(H,)``, hid ``(T,)``. What only the antipodal test needs (height z, normals in the hand frame,
+    trust) is gathered for the few elements that need it: ``take_z(el) -> (k,)`` and
+    ``take(el) -> (N (3, k), trusted (k,))``.
+    """
+
+    X: np.ndarray
+    Y: np.ndarray
+    starts: np.ndarray
+    hid: np.ndarray
+    gather: object
+    take_z: object
+
+    @property
+    def n_hands(self) -> int:
+        return len(self.starts)
+
+    def take(self, el: np.ndarray):
+        return self.gather(el)
+
+
+class Placer:
+    """Lateral finger placement and depth search in the hand's slab, for one hand geometry."""
+
+    def __init__(self, hand: HandGeometry, cfg: SamplerConfig):
+        self.hand, self.cfg = hand, cfg
+        m, o, fw = cfg.margin, hand.half_opening, hand.finger_width
+        self.inner = o - m  # closing lane half width
+        self.outer = o + fw + m  # finger lane outer edge
+        n_off = int(np.floor((self.inner - 0.004) / cfg.offset_step))
+        self.offsets = cfg.offset_step * np.arange(-n_off, n_off + 1)  # seed stays between jaws
+        self.y_max = self.offsets.max() + self.outer + cfg.bin_size
+        self.n_bins = int(np.ceil(2 * self.y_max / cfg.bin_size))
+        lo = -self.y_max + cfg.bin_size * np.arange(self.n_bins)
+        hi = lo + cfg.bin_size
+        c = self.offsets
+
+        def window(a, b):  # first and last bin touching [a, b] (conservative at the borders)
+            t = (hi[None] >= a[:, None]) & (lo[None] <= b[:, None])
+            return t.argmax(1), self.n_bins - 1 - t[:, ::-1].argmax(1)
+
+        self.win_c = window(c - self.inner, c + self.inner)
+        self.win_f = (window(c - self.outer, c - self.inner), window(c + self.inner, c + self.outer))
+        widths = [w[1] - w[0] + 1 for w in (self.win_c, *self.win_f)]
+        self.levels = int(np.floor(np.log2(max(int(np.max(x)) for x in widths))))
+
+    def _window_min(self, table: list, win) -> np.ndarray:
+        """``(H, L)`` minima of the histogram over each offset's bin window (sparse table)."""
+        a, b = win
+        k = np.floor(np.log2(b - a + 1)).astype(int)
+        out = np.empty((table[0].shape[0], len(a)), table[0].dtype)
+        for lev in np.unique(k):
+            j = np.flatnonzero(k == lev)
+            t = table[lev]
+            out[:, j] = np.minimum(t[:, a[j]], t[:, b[j] - (1 << lev) + 1])
+        return out
+
+    def best_offsets(self, hands: Hands) -> np.ndarray:
+        """``(H,) float``: for each hand the lateral offset allowing the deepest hand (NaN when
+        none keeps the seed between the jaws)."""
+        H, nb, cfg = hands.n_hands, self.n_bins, self.cfg
+        # bins 1..nb are real; 0 and nb + 1 collect the points beyond the search range
+        u = np.clip((hands.Y + _F(self.y_max + cfg.bin_size)) * _F(1.0 / cfg.bin_size), 0, nb + 1).astype(np.int32)
+        u += hands.hid.astype(np.int32) * np.int32(nb + 2)
+        hist = np.full(H * (nb + 2), BIG, np.float32)
+        np.minimum.at(hist, u, hands.X)
+        table = [hist.reshape(H, nb + 2)[:, 1 : nb + 1]]
+        for lev in range(1, self.levels + 1):
+            s = 1 << (lev - 1)
+            table.append(np.minimum(table[-1][:, :-s], table[-1][:, s:]))
+        min_c = self._window_min(table, self.win_c)
+        min_f = np.minimum(self._window_min(table, self.win_f[0]), self._window_min(table, self.win_f[1]))
+        depth = self.depth(min_c, min_f)
+        feasible = depth >= _F(-self.hand.tip_x)
+        # deepest placement; among equally deep ones the most central
+        score = np.where(feasible, depth - _F(1e-4) * np.abs(self.offsets).astype(np.float32), -np.inf)
+        best = np.argmax(score, axis=1)
+        out = self.offsets[best].astype(float)
+        out[~feasible[np.arange(H), best]] = np.nan
+        return out
+
+    def depth(self, min_c: np.ndarray, min_f: np.ndarray) -> np.ndarray:
+        """Deepest hand-origin x such that palm face and finger tips stay before the points."""
+        m = self.cfg.margin
+        pm = max(m, self.cfg.palm_margin)
+        return np.minimum(min_c - _F(self.hand.palm_x + pm), min_f - _F(self.hand.tip_x + m))
+
+    def place(self, hands: Hands, yc: np.ndarray):
+        """Exact placement for one lateral offset per hand ``yc`` ``(H,)``: returns the hand depth
+        ``(H,) float``, lateral coordinates relative to the jaws' centre ``(T,) float32`` and
+        ``(T,) bool`` outside the closing lane (the closing region, grown by the margin, is the
+        rest up to ``depth + tip_x + margin``)."""
+        rel = hands.Y - yc.astype(np.float32)[hands.hid]
+        ar = np.abs(rel)
+        out_c = ar >= _F(self.inner)
+        min_c = seg_min(np.where(out_c, BIG, hands.X), hands.starts)
+        min_f = seg_min(np.where(out_c & (ar <= _F(self.outer)), hands.X, BIG), hands.starts)
+        return self.depth(min_c, min_f).astype(float), rel, out_c
+
+
+class PreparedCloud:
+    """The cloud with what every stage needs (points, normals, trust), float32 copies."""
+
+    def __init__(self, pts, normals, trusted, hand: HandGeometry, cfg: SamplerConfig, reach: tuple[float, float]):
+        self.pts, self.normals, self.trusted = pts, normals, trusted
+        self.pts32 = pts.astype(np.float32)
+        self.pts32T = np.ascontiguousarray(self.pts32.T)  # (3, N)
+        self.nrm32 = normals.astype(np.float32)
+        self.slab_half = hand.hand_height / 2.0 + max(cfg.margin, cfg.height_margin)
+        self.half_h = hand.hand_height / 2.0
+        self.corridor2 = cfg.corridor**2
+        self.x_reach, self.y_reach = reach  # no placement can involve points beyond these
+
+    def slab_pairs(self, origin: np.ndarray, height: np.ndarray, U: np.ndarray, V: np.ndarray):
+        """Points within the grown finger height of each frame and within the corridor of its
+        ``origin`` ``(G, 3)``; ``height, U, V`` ``(G, 3)`` are the frames' axes. Returns ``(group
+        ids (M,), point ids (M,), u (M,), v (M,), z (M,))``, float32 coordinates, group-major."""
+        P, o32 = self.pts32, origin.astype(np.float32)
+        z = project(height.astype(np.float32), self.pts32T)
+        z -= np.einsum("gi,gi->g", height, origin).astype(np.float32)[:, None]
+        g, p = np.nonzero(np.abs(z) <= _F(self.slab_half))
+        d = P[p] - o32[g]
+        z = z[g, p]
+        keep = np.einsum("mi,mi->m", d, d) <= _F(self.corridor2)
+        if not keep.all():
+            g, p, d, z = g[keep], p[keep], d[keep], z[keep]
+        u = np.einsum("mi,mi->m", d, U.astype(np.float32)[g])
+        v = np.einsum("mi,mi->m", d, V.astype(np.float32)[g])
+        return g, p, u, v, z
+
+    def hands(self, origin: np.ndarray, axes: np.ndarray, chunk: int = 256) -> Hands:
+        """Hands with their own frames ``axes`` ``(K, 3, 3)`` (rows x, y, z) at ``origin`` ``(K, 3)``
+        (float32 height of the whole cloud in chunks of hands, then x and y of the slab only)."""
+        P = self.pts32
+        A = axes.astype(np.float32)
+        o32 = origin.astype(np.float32)
+        ks, ps, Xs, Ys, Zs = [], [], [], [], []
+        for s in range(0, len(origin), chunk):
+            a, o = A[s : s + chunk], o32[s : s + chunk]
+            off = np.einsum("kji,ki->kj", a, o)  # (k, 3) origin in each frame
+            Zk = project(a[:, 2], self.pts32T)
+            Zk -= off[:, 2:3]
+            k, p = np.nonzero(np.abs(Zk) <= _F(self.slab_half))  # the slab first, then x and y there
+            z = Zk[k, p]
+            q = P[p]
+            X = np.einsum("mi,mi->m", q, a[k, 0]) - off[k, 0]
+            Y = np.einsum("mi,mi->m", q, a[k, 1]) - off[k, 1]
+            keep = (X <= _F(self.x_reach)) & (np.abs(Y) <= _F(self.y_reach)) & (X * X + Y * Y + z * z <= _F(self.corridor2))
+            ks.append(k[keep] + s), ps.append(p[keep]), Xs.append(X[keep]), Ys.append(Y[keep]), Zs.append(z[keep])
+        g, p, X, Y, Z = (np.concatenate(x) for x in (ks, ps, Xs, Ys, Zs))
+        starts, _ = segments(np.bincount(g, minlength=len(origin)))
+        nrm, tr = self.nrm32, self.trusted
+
+        def gather(el):
+            return np.einsum("ei,eji->je", nrm[p[el]], A[g[el]]), tr[p[el]]
+
+        return Hands(X, Y, starts, g, gather, Z.__getitem__)

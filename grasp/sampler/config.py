@@ -1,0 +1,93 @@
+"""Tuning and result types of the grasp sampler: :class:`SamplerConfig`, :class:`GraspSamples`,
+the timing ``STAGES`` and the ``HAND_AXES`` a hand can be built around."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["STAGES", "HAND_AXES", "SamplerConfig", "GraspSamples"]
+
+
+#: Stages of :attr:`GraspSamples.timings`: normal estimation (and edge detection), seed
+#: scheduling and local frames, collision-free placement, antipodal tests, and the rest
+#: (per-seed selection, jaw alignment, pose assembly).
+STAGES = ("normals", "frames", "collision", "antipodal", "poses")
+HAND_AXES = ("curvature", "binormal", "normal")
+
+
+@dataclass(frozen=True)
+class SamplerConfig:
+    """Tuning of :func:`sample_grasps` (lengths in metres, angles in degrees)."""
+
+    n_orientations: int = 12  # approach directions about each hand axis (full circle)
+    hand_axes: tuple[str, ...] = ("curvature", "binormal")  # height axes tried (see HAND_AXES)
+    offset_step: float = 0.006  # step of the lateral finger placements
+    normal_neighbours: int = 20  # k of the k-NN normal estimation (local frames)
+    contact_neighbours: int = 8  # k of the normals used in the antipodal test (0: the same; unused when refined)
+    refine_normals: bool = True  # re-fit normals on each point's own surface layer (thin walls)
+    refine_neighbours: int = 12
+    layer_tolerance: float = 0.0015  # neighbours this far from the tangent plane are another layer
+    frame_radius: float = 0.015  # neighbourhood of the local frame
+    frame_neighbours: int = 32
+    friction_deg: float = 15.0  # half angle of the friction cone (the mesh check uses 20)
+    contact_band: float = 0.003  # points this close to a jaw's extreme are its contact patch
+    first_touch: float = 0.0015  # points this close to a jaw's extreme touch it first
+    first_touch_fraction: float = 0.5  # of the first-touch points: trusted and inside their cone
+    first_touch_deg: float = 20.0  # cone of the first-touch points (the mesh check's friction cone)
+    min_contacts: int = 3  # trusted contacts inside the friction cone, per jaw
+    min_support: int = 10  # points between the jaws
+    margin: float = 0.002  # the hand (and its closing region) is grown by this in the checks
+    # the palm face and the fingers' height (z) are grown more: a random cloud leaves gaps of a few
+    # millimetres between its points, which the wide palm face and the finger edges find (rims,
+    # the wall-bottom corner of a pan); also makes the antipodal test see the surface just beyond
+    # the jaws' edges (a tilted wall there is the first touch on the real object)
+    palm_margin: float = 0.004  # (the larger of this and margin is used)
+    height_margin: float = 0.003  # (likewise)
+    bin_size: float = 0.002  # resolution of the lateral placement search
+    corridor: float = 0.25  # points farther than this from the seed are ignored
+    max_seed_factor: float = 3.0  # at most this many seeds per requested grasp
+    spread_fraction: float = 0.25  # seeds spread by farthest point sampling, per requested grasp
+    max_per_seed: int = 4  # grasps kept per seed (0: all that pass)
+    batch_seeds: int = 48  # largest batch of seeds per vectorised step
+    edge_agreement: float = 0.0  # neighbour normals must agree this much to be trusted (0: off)
+    min_cone_fraction: float = 0.0  # of each jaw's trusted band points inside the cone
+    align_jaws: bool = True  # turn the closing axis onto the contact normals before the final test
+    shallow_tips: tuple[float, ...] = (0.015, 0.03)  # also test hands with the tips this far past the seed
+
+    def __post_init__(self) -> None:
+        if self.n_orientations < 1 or self.min_contacts < 1 or self.min_support < 1:
+            raise ValueError("n_orientations, min_contacts and min_support must be positive")
+        if not 0 < self.friction_deg < 90:
+            raise ValueError(f"friction_deg must be in (0, 90), got {self.friction_deg}")
+        if not self.hand_axes or any(a not in HAND_AXES for a in self.hand_axes):
+            raise ValueError(f"hand_axes must be a non-empty subset of {HAND_AXES}, got {self.hand_axes!r}")
+        if min(self.margin, self.palm_margin, self.height_margin) < 0:
+            raise ValueError("margin, palm_margin and height_margin must be non-negative")
+        if self.batch_seeds < 1 or self.max_per_seed < 0 or self.max_seed_factor <= 0:
+            raise ValueError("batch_seeds must be positive, max_per_seed and max_seed_factor non-negative")
+
+
+@dataclass
+class GraspSamples:
+    """Result of :func:`sample_grasps`; unpacks as ``poses, quality = result``.
+
+    poses:   ``(K, 4, 4) float`` grasp poses in the cloud's frame (K <= n).
+    quality: ``(K,) float`` in [0, 1], alignment of the contact normals with the closing axis.
+    seeds:   ``(K,) int`` index of the cloud point each grasp was grown from.
+    timings: seconds per stage (``STAGES``) plus ``"total"`` (wall clock of the whole call).
+    n_seeds: seed points tried; ``n_hypotheses``: hands evaluated (first tests and re-tests).
+    """
+
+    poses: np.ndarray
+    quality: np.ndarray
+    seeds: np.ndarray
+    timings: dict[str, float] = field(default_factory=dict)
+    n_seeds: int = 0
+    n_hypotheses: int = 0
+
+    def __iter__(self):
+        return iter((self.poses, self.quality))
+
+    def __len__(self) -> int:
+        return len(self.poses)

@@ -1,0 +1,106 @@
+"""Placing and testing hands: each hand pushed as deep as it stays collision-free (optionally
+re-centred on what it holds) and shallower variants, then the antipodal test on what the
+closing regions hold."""
+from __future__ import annotations
+
+import numpy as np
+
+from grasp.geometry import HandGeometry
+from grasp.sampler.antipodal import antipodal_test
+from grasp.sampler.collision import Hands, Placer
+from grasp.sampler.config import SamplerConfig
+from grasp.sampler.ragged import BIG, seg_count, seg_max, seg_min, segments
+
+__all__ = ["evaluate"]
+
+_F = np.float32
+
+
+def evaluate(hands: Hands, placer: Placer, cfg: SamplerConfig, hand: HandGeometry, clock, recentre: bool, max_depth=None, tips=()):
+    """Place and test all hands; a hand is pushed as deep as it stays collision-free (at most
+    ``max_depth`` ``(H,)`` when given), and, for each finger-tip position ``t`` of ``tips`` (metres
+    past the seed along the approach) shallower than that, also tested at that depth: a
+    shallower hand is collision-free too, and its closing region may hold only a thin part (a
+    handle in front of a body, a rim) where the deepest one closes on what lies behind.
+
+    Returns per tested variant ``V``: ``owner (V,) int`` (the hand), ``ok (V,) bool``, ``depth
+    (V,)``, ``yc (V,)`` (hand origin = seed + depth x + yc y), ``quality (V,)``, ``target (V, 3)``
+    (see :func:`antipodal_test`) and ``shallow (V,) bool`` (a tips variant)."""
+    H, X, hid, st = hands.n_hands, hands.X, hands.hid, hands.starts
+    tip, m = hand.tip_x, cfg.margin
+    yc = placer.best_offsets(hands)
+    live = ~np.isnan(yc)
+    yc = np.nan_to_num(yc)
+    depth, rel, out_c = placer.place(hands, yc)
+    if max_depth is not None:
+        depth = np.minimum(depth, max_depth)
+    if recentre:  # centre the jaws on what they hold; keep it if still free and holding as much
+        Z = hands.take_z(np.arange(len(X)))
+        zin = np.abs(Z) <= _F(hand.hand_height / 2.0)
+        cand = ~out_c & (X <= (depth + tip + m).astype(np.float32)[hid])
+        off = np.where(cand, _F(0), BIG)
+        mid = yc + 0.5 * (seg_min(rel + off, st) + seg_max(rel - off, st))
+        lim = placer.inner - 0.004
+        mid = np.clip(np.where(np.abs(mid - yc) < 1.0, mid, yc), -lim, lim)
+        depth2, rel2, out_c2 = placer.place(hands, mid)
+        if max_depth is not None:
+            depth2 = np.minimum(depth2, max_depth)
+        cand2 = ~out_c2 & (X <= (depth2 + tip + m).astype(np.float32)[hid])
+        held = seg_count(cand & zin, st)
+        better = (depth2 >= -tip) & (seg_count(cand2 & zin, st) >= held)
+        yc, depth = np.where(better, mid, yc), np.where(better, depth2, depth)
+        b = better[hid]
+        rel, out_c = np.where(b, rel2, rel), np.where(b, out_c2, out_c)
+    live &= depth >= -tip
+    # variants: (owner hands, depth) sets; their closing-region elements, compacted
+    sets = [(np.flatnonzero(live), depth[live])]
+    for t in tips:
+        d_s = t - tip
+        own = np.flatnonzero(live & (depth > d_s + 0.004))
+        sets.append((own, np.full(len(own), d_s)))
+    # the deepest hand's closing region is scanned once; a shallower variant's is a subset of it
+    reach = np.full(H, -BIG, np.float32)
+    reach[sets[0][0]] = sets[0][1] + tip + m
+    el0 = np.flatnonzero(~out_c & (X <= reach[hid]))
+    h0, x0, r0, z0 = hid[el0], X[el0], rel[el0], hands.take_z(el0)
+    zin0 = np.abs(z0) <= _F(hand.hand_height / 2.0)
+    sels, vids, off_v = [], [], 0
+    for i, (own, d) in enumerate(sets):
+        vmap = np.full(H, -1, np.int64)
+        vmap[own] = off_v + np.arange(len(own))
+        if i == 0:
+            sel, v = np.arange(len(el0)), vmap[h0]
+        else:
+            r_s = _F(d[0] + tip + m) if len(d) else _F(-BIG)
+            sel = np.flatnonzero((vmap[h0] >= 0) & (x0 <= r_s))
+            v = vmap[h0[sel]]
+        sels.append(sel)
+        vids.append(v)
+        off_v += len(own)
+    owner = np.concatenate([s[0] for s in sets])
+    dv = np.concatenate([s[1] for s in sets]).astype(float)
+    shallow = np.arange(len(owner)) >= len(sets[0][0])
+    sel, vid = np.concatenate(sels), np.concatenate(vids)
+    V = len(owner)
+    inside = zin0[sel] & (x0[sel] <= (dv + tip).astype(np.float32)[vid])
+    good = np.bincount(vid[inside], minlength=V) >= cfg.min_support
+    clock.lap("collision")
+    ok, quality, target = np.zeros(V, bool), np.zeros(V), np.zeros((V, 3))
+    if good.any():  # only the points near each jaw's extreme matter from here on
+        k = good[vid]
+        sel, vid = sel[k], vid[k]
+        gid = np.cumsum(good) - 1
+        sub = gid[vid]
+        starts, _ = segments(np.bincount(sub, minlength=int(good.sum())))
+        r = r0[sel]
+        lo, hi = seg_min(r, starts), seg_max(r, starts)
+        band = _F(max(cfg.contact_band, cfg.first_touch))
+        k = np.flatnonzero((r <= (lo + band)[sub]) | (r >= (hi - band)[sub]))
+        sel, sub, r = sel[k], sub[k], r[k]
+        lo, hi = lo[sub], hi[sub]
+        starts, _ = segments(np.bincount(sub, minlength=int(good.sum())))
+        N, tr = hands.take(el0[sel])
+        ok_g, q_g, t_g = antipodal_test(x0[sel], r, z0[sel], N, tr, lo, hi, starts, sub, cfg)
+        ok[good], quality[good], target[good] = ok_g, q_g, t_g
+    clock.lap("antipodal")
+    return owner, ok, dv, yc[owner], quality, target, shallow
