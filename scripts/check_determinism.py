@@ -7,7 +7,11 @@ dispatch limited to the x86-64 baseline (``NPY_DISABLE_CPU_FEATURES``). For ever
 compares the fused cloud, the sampled grasp poses, the candidate count and the labels (Stage 1
 and Stage 2), and prints one table row per set-up.
 
-    python scripts/check_determinism.py [--objects 12] [--json out.json]
+It then trains one small run (``--train``: the tiny preset on a miniature dataset) under torch's
+CPU kernel levels (``ATEN_CPU_CAPABILITY`` default / avx2 / avx512) and thread counts, and
+compares the test predictions digit for digit.
+
+    python scripts/check_determinism.py [--objects 12] [--train] [--json out.json]
 """
 from __future__ import annotations
 
@@ -53,13 +57,78 @@ print(json.dumps(res))
 """
 
 
+TRAIN_SETUPS = {
+    "torch as installed, 2 threads": {},
+    "torch 1 thread": {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"},
+    "torch kernels: avx2": {"ATEN_CPU_CAPABILITY": "avx2"},
+    "torch kernels: default (no SIMD dispatch)": {"ATEN_CPU_CAPABILITY": "default"},
+}
+
+TRAIN_CHILD = r"""
+import hashlib, json, sys
+from pathlib import Path
+import torch
+from grasp.experiments.config import RunConfig
+from grasp.experiments.train import run
+from grasp.data import procedural
+data = sys.argv[1]
+cfg = RunConfig(model="gcngrasp", preset="tiny", split="instance", fold=0, epochs=2, batch_size=8, train_samples=32,
+                data=data)
+out = Path(sys.argv[2])
+doc = run(cfg, out, progress=False)
+rows = (out / "predictions.tsv").read_text()
+print(json.dumps({"predictions": hashlib.sha256(rows.encode()).hexdigest()[:16], "metrics": doc["metrics"],
+                  "capability": torch.backends.cpu.get_cpu_capability()}))
+"""
+
+
+def train_check() -> list[str]:
+    import tempfile
+
+    tmp = Path(tempfile.mkdtemp())
+    data = tmp / "tiny"
+    r = subprocess.run([sys.executable, "-m", "cli.main", "data", "make", "--preset", "tiny", "--out", str(data),
+                        "--quiet"], cwd=ROOT, capture_output=True, text=True)
+    if r.returncode != 0:
+        return [f"tiny dataset build failed: {r.stderr.strip()[-300:]}"]
+    res = {}
+    for i, (name, extra) in enumerate(TRAIN_SETUPS.items()):
+        env = dict(os.environ, **extra)
+        r = subprocess.run([sys.executable, "-c", TRAIN_CHILD, str(data), str(tmp / f"run{i}")], cwd=ROOT, env=env,
+                           capture_output=True, text=True)
+        res[name] = json.loads(r.stdout.strip().splitlines()[-1]) if r.returncode == 0 else {"error": r.stderr[-300:]}
+    ref = next(iter(res.values()))
+    lines = ["", "| training set-up | torch CPU kernels | predictions equal | metrics equal |", "|---|---|---|---|"]
+    for name, x in res.items():
+        if "error" in x:
+            lines.append(f"| {name} | failed: {x['error'].strip().splitlines()[-1]} | | |")
+            continue
+        lines.append(f"| {name} | {x['capability']} | {'yes' if x['predictions'] == ref.get('predictions') else 'no'} | "
+                     f"{'yes' if x['metrics'] == ref.get('metrics') else 'no'} |")
+    return lines
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--objects", type=int, default=12, help="objects spread over the 190 of the default preset")
     ap.add_argument("--json", default=None, help="write the full comparison here")
+    ap.add_argument("--include", default="basket,coat_hanger,frying_pan",
+                    help="also every object whose class lemma is one of these (hard shapes near the sampler's limits)")
+    ap.add_argument("--train", action="store_true", help="also compare a small training run across torch set-ups")
     args = ap.parse_args(argv)
+    if args.objects == 0:
+        print("\n".join(train_check()))
+        return 0
     n = 190
-    idx = sorted({round(i * (n - 1) / max(1, args.objects - 1)) for i in range(args.objects)})
+    idx = {round(i * (n - 1) / max(1, args.objects - 1)) for i in range(args.objects)}
+    if args.include:
+        sys.path.insert(0, str(ROOT))
+        from grasp.data import procedural
+
+        plan = procedural.object_plan(procedural.PRESETS["default"], 0)
+        wanted = set(args.include.split(","))
+        idx |= {i for i, p in enumerate(plan) if p.name.split("_", 1)[1] in wanted}
+    idx = sorted(idx)
     results = {}
     for name, extra in SETUPS.items():
         env = {k: v for k, v in os.environ.items() if k not in ("OPENBLAS_CORETYPE", "NPY_DISABLE_CPU_FEATURES")}
@@ -70,6 +139,9 @@ def main(argv=None) -> int:
             print(f"{name}: failed: {r.stderr.strip().splitlines()[-1] if r.stderr.strip() else r.returncode}")
             continue
         results[name] = json.loads(r.stdout.strip().splitlines()[-1])
+    if not results:
+        print("no set-up ran", file=sys.stderr)
+        return 1
     ref_name = next(iter(results))
     ref = results[ref_name]
     objs = [k for k in ref if not k.startswith("_")]
@@ -83,6 +155,8 @@ def main(argv=None) -> int:
         print(f"| {name} | {blas} | {same('cloud')}/{len(objs)} | {same('grasps')}/{len(objs)} | "
               f"{sum(res[o]['candidates'] == ref[o]['candidates'] and res[o]['annotated'] == ref[o]['annotated'] for o in objs)}/{len(objs)} | "
               f"{same('labels')}/{len(objs)} |")
+    if args.train:
+        print("\n".join(train_check()))
     if args.json:
         Path(args.json).write_text(json.dumps(results, indent=2))
     return 0

@@ -16,11 +16,10 @@ Everything read here is plain text: computing the digest imports nothing heavy.
 """
 from __future__ import annotations
 
-import ast
 import hashlib
 import importlib.metadata as md
 import json
-from functools import lru_cache
+import re
 from pathlib import Path
 
 ROOT_MODULE = "grasp.data.procedural"
@@ -37,24 +36,29 @@ def _module_file(name: str, root: Path) -> Path | None:
     return None
 
 
+_FROM = re.compile(r"^[ \t]*from[ \t]+(\.*)([\w.]*)[ \t]+import[ \t]+(\([^)]*\)|[^\n#]+)", re.M)
+_IMPORT = re.compile(r"^[ \t]*import[ \t]+([\w., \t]+)", re.M)
+
+
 def _imports(path: Path, name: str) -> set[str]:
-    """Modules named by the import statements of one source file (absolute names)."""
-    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
-    is_pkg = path.name == "__init__.py"
-    package = name if is_pkg else name.rpartition(".")[0]
+    """Modules named by the import statements of one source file (absolute names), module level and
+    inside functions. (A regular expression over the source: ``ast`` is ten times slower here, and
+    the test that runs a build checks that nothing it imports is missed.)"""
+    text = path.read_text(encoding="utf-8")
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
     found: set[str] = set()
-    for node in ast.walk(tree):
-        if isinstance(node, ast.Import):
-            found.update(a.name for a in node.names)
-        elif isinstance(node, ast.ImportFrom):
-            if node.level:
-                parts = package.split(".")
-                base = ".".join(parts[: len(parts) - node.level + 1])
-                mod = f"{base}.{node.module}" if node.module else base
-            else:
-                mod = node.module or ""
-            found.add(mod)
-            found.update(f"{mod}.{a.name}" for a in node.names)  # `from pkg import module`
+    for m in _IMPORT.finditer(text):
+        found.update(part.split()[0] for part in m.group(1).split(",") if part.strip())
+    for m in _FROM.finditer(text):
+        dots, mod, names = m.groups()
+        if dots:
+            parts = package.split(".")
+            base = ".".join(parts[: len(parts) - len(dots) + 1])
+            mod = f"{base}.{mod}" if mod else base
+        found.add(mod)
+        for item in names.strip("()").split(","):  # `from pkg import module`
+            if item.split():
+                found.add(f"{mod}.{item.split()[0]}")
     return found
 
 
@@ -100,7 +104,6 @@ def generator_digest(params: dict, root: Path | None = None, ontology: Path | No
                                                                   sort_keys=True))
 
 
-@lru_cache(maxsize=16)
 def _digest(params: str, root: str | None, ontology: str, versions: str) -> str:
     h = hashlib.sha256()
     h.update(b"params\0" + params.encode() + b"\0")

@@ -2,8 +2,8 @@
 
 For every object (the paper's instance counts per class: 190 objects, 75 classes):
 
-1. a part-labelled mesh of the class's shape family (:mod:`grasp.catalog`), seeded per object;
-2. a cloud fused from simulated depth views with sensor noise, xyz + rgb (:mod:`grasp.views`);
+1. a part-labelled mesh of the class's shape family (:mod:`grasp.objects.catalog`), seeded per object;
+2. a cloud fused from simulated depth views with sensor noise, xyz + rgb (:mod:`grasp.objects.views`);
 3. 600 stable grasps from the antipodal sampler, 25 kept by farthest point sampling;
 4. Stage-1 labels: the paper's Used-For table gives the positive tasks of the class, as many
    other tasks are sampled as negatives; three simulated annotators, majority vote;
