@@ -1,9 +1,14 @@
 """Knowledge-layer speed: cold start of `tog kg affords`, and query latency on every backend.
 
-    python bench/bench_kg.py [-n 15] [-o results.json]
+    python bench/bench_kg.py [-n 15] [-o results.json] [--cold-only]
 
-Cold start: wall time of a fresh `tog kg affords mug.n.04` process (parsed-ontology cache warm,
-as after the first run), median of n runs, plus the heaviest imports from `python -X importtime`.
+Cold start (issue 15's target: <= 100 ms, <= 2x a hand-written pyoxigraph script): wall time of a
+fresh `tog kg affords mug.n.04` process (the venv's console script; compiled records cache warm,
+as after the first run), median of n runs, measured with hyperfine when it is installed, else in
+a loop that interleaves the three commands (so a busy machine slows them alike): `tog`, a
+hand-written pyoxigraph script (load the Turtle, ask the same SPARQL) and `python -c pass`. Also
+which heavy modules the process imports (none of rdflib, networkx, torch, open3d is the target)
+and the heaviest imports from `python -X importtime`.
 Latency: median over n calls of affords / used_for / stats on each backend (the SPARQL one
 against a real `oxigraph serve` on 127.0.0.1), in one process, after the first call.
 """
@@ -13,6 +18,7 @@ import argparse
 import json
 import os
 import platform
+import shutil
 import statistics
 import subprocess
 import sys
@@ -23,19 +29,63 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+HEAVY = ("rdflib", "networkx", "torch", "open3d", "sentence_transformers", "pyoxigraph", "sklearn")
+PYOXIGRAPH_SCRIPT = (
+    "import pyoxigraph as ox\n"
+    "s = ox.Store()\n"
+    "s.load(path={ttl!r}, format=ox.RdfFormat.TURTLE)\n"
+    "q = 'SELECT ?t WHERE {{ <https://w3id.org/tog/synset/mug.n.04> <https://w3id.org/tog/vocab#usedFor> ?t }}'\n"
+    "print(', '.join(sorted(r[0].value.rsplit('/', 1)[1] for r in s.query(q))))\n"
+)
+
 
 def machine() -> str:
     return f"{platform.node()} {platform.machine()} {os.cpu_count()} cores, Python {platform.python_version()}"
 
 
-def cold_start(n: int) -> dict:
-    tog = [sys.executable, "-m", "cli.main", "kg", "affords", "mug.n.04"]
-    subprocess.run(tog, capture_output=True, check=True, cwd=ROOT)  # warm the parsed-ontology cache
-    times = []
+def tog_command() -> list[str]:
+    exe = Path(sys.executable).with_name("tog")
+    return [str(exe)] if exe.is_file() else [sys.executable, "-m", "cli.main"]
+
+
+def _hyperfine(cmds: dict[str, list[str]], n: int) -> dict[str, float]:
+    exe = shutil.which("hyperfine")
+    with tempfile.TemporaryDirectory() as d:
+        out = Path(d) / "h.json"
+        args = [exe, "-N", "--warmup", "2", "--runs", str(n), "--export-json", str(out)]
+        for name, cmd in cmds.items():
+            args += ["-n", name, subprocess.list2cmdline(cmd)]
+        subprocess.run(args, check=True, capture_output=True, cwd=ROOT)
+        res = json.loads(out.read_text())["results"]
+    return {r["command"]: statistics.median(r["times"]) for r in res}
+
+
+def _loop(cmds: dict[str, list[str]], n: int) -> dict[str, float]:
+    times: dict[str, list[float]] = {k: [] for k in cmds}
     for _ in range(n):
-        t = time.perf_counter()
-        subprocess.run(tog, capture_output=True, check=True, cwd=ROOT)
-        times.append(time.perf_counter() - t)
+        for name, cmd in cmds.items():  # interleaved: load on the machine hits every command alike
+            t = time.perf_counter()
+            subprocess.run(cmd, stdout=subprocess.DEVNULL, check=True, cwd=ROOT)
+            times[name].append(time.perf_counter() - t)
+    return {k: statistics.median(v) for k, v in times.items()}
+
+
+def cold_start(n: int) -> dict:
+    from ontologies import SHIPPED
+
+    tog = tog_command() + ["kg", "affords", "mug.n.04"]
+    cmds = {"tog kg affords mug.n.04": tog,
+            "pyoxigraph script": [sys.executable, "-c", PYOXIGRAPH_SCRIPT.format(ttl=str(SHIPPED))],
+            "python -c pass": [sys.executable, "-c", "pass"]}
+    for cmd in cmds.values():  # warm the records cache and the OS file cache
+        subprocess.run(cmd, capture_output=True, check=True, cwd=ROOT)
+    tool = "hyperfine" if shutil.which("hyperfine") else "loop"
+    med = _hyperfine(cmds, n) if tool == "hyperfine" else _loop(cmds, n)
+    probe = ("import sys; from cli.main import main\ntry:\n    main(['kg', 'affords', 'mug.n.04'])\n"
+             "except SystemExit:\n    pass\n"
+             f"print(sorted({{m.split('.')[0] for m in sys.modules}} & set({HEAVY!r})))")
+    r = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, cwd=ROOT)
+    imported = r.stdout.strip().splitlines()[-1]
     r = subprocess.run([sys.executable, "-X", "importtime", "-m", "cli.main", "kg", "affords", "mug.n.04"],
                        capture_output=True, text=True, cwd=ROOT)
     top = []
@@ -44,14 +94,9 @@ def cold_start(n: int) -> dict:
         if len(parts) == 3 and parts[1].strip().isdigit() and not parts[2].startswith("  "):
             top.append((int(parts[1]), parts[2].strip()))
     top.sort(reverse=True)
-    heavy = [m for _, m in top if m.split(".")[0] in ("torch", "open3d", "sentence_transformers")]
-    baseline = []
-    for _ in range(n):
-        t = time.perf_counter()
-        subprocess.run([sys.executable, "-c", "pass"], check=True)
-        baseline.append(time.perf_counter() - t)
-    return {"median_s": statistics.median(times), "python_startup_s": statistics.median(baseline),
-            "top_imports_us": top[:8], "torch_or_open3d_imported": heavy}
+    return {"tool": tool, "runs": n, "median_s": med["tog kg affords mug.n.04"],
+            "pyoxigraph_script_s": med["pyoxigraph script"], "python_startup_s": med["python -c pass"],
+            "heavy_modules_imported": imported, "top_imports_us": top[:8]}
 
 
 def latency(n: int) -> dict:
@@ -96,17 +141,23 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("-n", type=int, default=15)
     ap.add_argument("-o", "--out")
+    ap.add_argument("--cold-only", action="store_true", help="only the cold-start measurement")
     args = ap.parse_args()
-    res = {"machine": machine(), "cold_start": cold_start(args.n), "latency_ms": latency(args.n)}
+    res = {"machine": machine(), "cold_start": cold_start(args.n)}
     cs = res["cold_start"]
     print(f"machine: {res['machine']}")
-    print(f"`tog kg affords mug.n.04` cold wall time: median {cs['median_s'] * 1000:.0f} ms "
-          f"(bare python start {cs['python_startup_s'] * 1000:.0f} ms); torch/open3d imported: {cs['torch_or_open3d_imported'] or 'none'}")
+    print(f"`tog kg affords mug.n.04` cold wall time ({cs['tool']}, {cs['runs']} runs): median "
+          f"{cs['median_s'] * 1000:.0f} ms; hand-written pyoxigraph script {cs['pyoxigraph_script_s'] * 1000:.0f} ms "
+          f"(ratio {cs['median_s'] / cs['pyoxigraph_script_s']:.2f}); bare python start "
+          f"{cs['python_startup_s'] * 1000:.0f} ms")
+    print(f"heavy modules imported by the query: {cs['heavy_modules_imported']}")
     print("heaviest imports (self+children, us): " + ", ".join(f"{m} {t}" for t, m in cs["top_imports_us"][:6]))
-    print("\n| backend | open+load | affords | affords (inherited) | used_for | stats |")
-    print("|---|---|---|---|---|---|")
-    for name, row in res["latency_ms"].items():
-        print(f"| {name} | " + " | ".join(f"{v:.2f} ms" for v in row.values()) + " |")
+    if not args.cold_only:
+        res["latency_ms"] = latency(args.n)
+        print("\n| backend | open+load | affords | affords (inherited) | used_for | stats |")
+        print("|---|---|---|---|---|---|")
+        for name, row in res["latency_ms"].items():
+            print(f"| {name} | " + " | ".join(f"{v:.2f} ms" for v in row.values()) + " |")
     if args.out:
         Path(args.out).write_text(json.dumps(res, indent=2))
 

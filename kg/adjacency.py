@@ -1,8 +1,13 @@
 """The export the grasp package consumes: a graph variant as plain numpy arrays.
 
+    >>> from kg.adjacency import adjacency
+    >>> adj = adjacency(records, "tasks+wordnet")      # records: a kg.records.KGData
+    >>> adj.edge_index.shape
+    (2, 799)
+
 The grasp package never parses RDF; it reads only this. Node order is deterministic
 (node type, then name), so two exports of the same graph are identical and their
-``digest`` matches.
+``digest`` matches. :func:`adjacency` is pure: it reads records, it opens no backend.
 """
 from __future__ import annotations
 
@@ -11,8 +16,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-NODE_TYPES = ("class", "concept", "task", "instance")  # index = type id in ``node_type``
-RELATIONS = ("is_a", "used_for", "instance_of")  # index = relation id in ``edge_type``
+from kg import vocab as V
+from kg.records import KGData
+
+NODE_TYPES = tuple(V.NODE_TYPES)  # ("class", "concept", "task", "instance"): index = type id in ``node_type``
+RELATIONS = tuple(V.RELATIONS)  # ("is_a", "used_for", "instance_of"): index = relation id in ``edge_type``
 
 
 @dataclass(frozen=True)
@@ -76,3 +84,34 @@ class Adjacency:
         if symmetric:
             a = np.maximum(a, a.T)
         return a
+
+
+def adjacency(data: KGData, variant=None, min_score: float = 0.0) -> Adjacency:
+    """The ``variant`` of the records ``data`` as arrays (see :class:`Adjacency`).
+
+    ``variant``: a :class:`~kg.variants.Variant` or its text (default ``tasks+wordnet``); generated
+    edges are kept when their score is at least ``min_score``. An edge asserted by several sources
+    becomes one array edge with the highest weight. Nodes are ordered by (type id, name), edges by
+    (head index, tail index, relation).
+    """
+    from kg.variants import Variant
+
+    v = Variant.parse(variant, min_score)
+    view = v.select(data)
+    nodes = sorted(view.nodes.values(), key=lambda n: (V.TYPE_ID[n.type], n.name))
+    index = {n.name: i for i, n in enumerate(nodes)}
+    best: dict[tuple, float] = {}
+    for e in view.edges.values():
+        k = (e.head, e.relation, e.tail)
+        best[k] = max(best.get(k, 0.0), e.weight)
+    keys = sorted(best, key=lambda k: (index[k[0]], index[k[2]], k[1]))
+    edge_index = np.array([[index[h] for h, _, _ in keys], [index[t] for _, _, t in keys]], dtype=np.int64).reshape(2, -1)
+    return Adjacency(
+        names=tuple(n.name for n in nodes),
+        labels=tuple(n.label for n in nodes),
+        node_type=np.array([V.TYPE_ID[n.type] for n in nodes], dtype=np.int64),
+        edge_index=edge_index,
+        edge_type=np.array([V.RELATION_ID[r] for _, r, _ in keys], dtype=np.int64),
+        edge_score=np.array([best[k] for k in keys], dtype=np.float64),
+        variant=v.name,
+    )

@@ -1,66 +1,44 @@
-"""Small on-disk caches in the user's cache folder (``$TOG_CACHE_DIR`` or ``~/.cache/tog``).
+"""The compiled records cache: an RDF file's records as JSON, keyed by the file's digest.
 
 Parsing the shipped Turtle with rdflib costs far more than the query a user asked for, so
-a parsed ontology is cached as JSON keyed by the sha256 of the file's bytes. A cache that
-cannot be read or written is ignored: it only ever saves time.
+the records of a parsed file are stored as tog's JSON (:func:`kg.records.to_json`) in
+``<cache>/kg/<sha256 of the file's bytes + cache version>.json`` (``<cache>``: see
+:func:`kg.files.cache_dir`) and read back with the stdlib only: a query on an unchanged file
+never imports rdflib. A cache that cannot be read or written is ignored: it only ever saves time.
 """
 from __future__ import annotations
 
 import hashlib
 import json
-import os
-from dataclasses import asdict
 from pathlib import Path
 
-from kg.records import Edge, KGData, Node
+from kg.files import atomic_write, cache_dir
+from kg.records import KGData, from_json, to_json
 
-CACHE_VERSION = 1
+CACHE_VERSION = 2
 
-
-def cache_dir() -> Path:
-    root = os.environ.get("TOG_CACHE_DIR") or os.path.join(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache", "tog")
-    return Path(root)
+__all__ = ["read_ontology", "load_parsed", "store_parsed", "cache_file", "cache_dir"]
 
 
-def data_to_json(data: KGData) -> dict:
-    return {
-        "nodes": [asdict(n) for n in sorted(data.nodes.values(), key=lambda n: n.name)],
-        "edges": [asdict(e) for e in sorted(data.edges.values(), key=lambda e: e.key)],
-    }
-
-
-def data_from_json(doc: dict) -> KGData:
-    data = KGData()
-    for n in doc["nodes"]:
-        data.add_node(Node(**n))
-    for e in doc["edges"]:
-        data.add_edge(Edge(**e))
-    return data
-
-
-def _key(path: Path) -> str:
+def cache_file(path: Path) -> Path:
+    """Where the records of the RDF file ``path`` are cached (named by the file's content)."""
     h = hashlib.sha256(path.read_bytes())
     h.update(f"v{CACHE_VERSION}".encode())
-    return h.hexdigest()[:32]
+    return cache_dir("kg") / f"{h.hexdigest()[:32]}.json"
 
 
 def load_parsed(path: Path) -> KGData | None:
+    """The cached records of ``path``, or ``None`` (no cache, or an unreadable one)."""
     try:
-        f = cache_dir() / "kg" / f"{_key(path)}.json"
-        with open(f, encoding="utf-8") as fh:
-            return data_from_json(json.load(fh))
+        with open(cache_file(path), encoding="utf-8") as fh:
+            return from_json(json.load(fh))
     except (OSError, ValueError, KeyError, TypeError):
         return None
 
 
 def store_parsed(path: Path, data: KGData) -> None:
     try:
-        d = cache_dir() / "kg"
-        d.mkdir(parents=True, exist_ok=True)
-        f = d / f"{_key(path)}.json"
-        tmp = f.with_name(f".{f.name}.{os.getpid()}")
-        tmp.write_text(json.dumps(data_to_json(data)), encoding="utf-8")
-        os.replace(tmp, f)
+        atomic_write(cache_file(path), json.dumps(to_json(data), separators=(",", ":")))
     except OSError:
         pass
 

@@ -8,10 +8,11 @@ from __future__ import annotations
 from collections import defaultdict
 
 from kg import vocab as V
-from kg.errors import TogError, UnknownNodeError
+from kg.errors import TogError
+from kg.names import resolve
 from kg.records import ChangeSet, Edge, KGData, Node
 
-ROOT = "entity.n.01"
+ROOT = V.ROOT
 
 
 class EditError(TogError):
@@ -19,13 +20,8 @@ class EditError(TogError):
 
 
 def _require(data: KGData, name: str, types: tuple[str, ...], what: str) -> Node:
-    node = data.nodes.get(name)
-    if node is None or node.type not in types:
-        import difflib
-
-        pool = [n for n, x in data.nodes.items() if x.type in types]
-        raise UnknownNodeError(name, difflib.get_close_matches(name, pool, n=5, cutoff=0.5), kind=what)
-    return node
+    """The node ``name`` means (see :func:`kg.names.resolve`), of one of ``types``."""
+    return data.nodes[resolve(data.nodes, name, types, kind=what)]
 
 
 def add_class(data: KGData, text: str, label: str | None = None) -> ChangeSet:
@@ -64,7 +60,7 @@ def add_task(data: KGData, text: str, like: str | None = None, label: str | None
         raise EditError(f"{name} already exists (a {data.nodes[name].type})")
     cs = ChangeSet(add_nodes=[Node(name, "task", label or text.strip().lower(), "user")])
     if like is not None:
-        model = _require(data, V.task_name(like), ("task",), "task")
+        model = _require(data, like, ("task",), "task")
         heads = sorted({e.head for e in data.edges.values() if e.relation == "used_for" and e.tail == model.name})
         cs.add_edges.extend(Edge(h, "used_for", name, "user") for h in heads)
     return cs
@@ -72,8 +68,8 @@ def add_task(data: KGData, text: str, like: str | None = None, label: str | None
 
 def link(data: KGData, cls: str, task: str) -> ChangeSet:
     """A Used-For edge ``cls -> task`` from a user edit."""
-    c = _require(data, cls, ("class", "concept"), "class")
-    t = _require(data, V.task_name(task), ("task",), "task")
+    c = _require(data, cls, V.HIERARCHY_TYPES, "class")
+    t = _require(data, task, ("task",), "task")
     edge = Edge(c.name, "used_for", t.name, "user")
     if edge.key in data.edges:
         raise EditError(f"{c.name} is already linked to {t.name} by a user edit")
@@ -82,8 +78,8 @@ def link(data: KGData, cls: str, task: str) -> ChangeSet:
 
 def unlink(data: KGData, cls: str, task: str) -> ChangeSet:
     """Remove every Used-For edge ``cls -> task``, whatever its source."""
-    c = _require(data, cls, ("class", "concept"), "class")
-    t = _require(data, V.task_name(task), ("task",), "task")
+    c = _require(data, cls, V.HIERARCHY_TYPES, "class")
+    t = _require(data, task, ("task",), "task")
     edges = [e for e in data.edges.values() if e.relation == "used_for" and e.head == c.name and e.tail == t.name]
     if not edges:
         raise EditError(f"{c.name} is not linked to {t.name}")
@@ -96,7 +92,7 @@ def remove_class(data: KGData, cls: str) -> ChangeSet:
     Its children are re-attached to its parents (source ``user``) so that they still reach
     the root; concepts left with no children and no task are removed too.
     """
-    node = _require(data, cls, ("class", "concept"), "class")
+    node = _require(data, cls, V.HIERARCHY_TYPES, "class")
     if node.name == ROOT:
         raise EditError(f"{ROOT} is the root of the hierarchy and cannot be removed")
     if any(e.relation == "instance_of" and e.tail == node.name for e in data.edges.values()):
@@ -127,7 +123,7 @@ def remove_class(data: KGData, cls: str) -> ChangeSet:
 
 
 def remove_task(data: KGData, task: str) -> ChangeSet:
-    t = _require(data, V.task_name(task), ("task",), "task")
+    t = _require(data, task, ("task",), "task")
     return ChangeSet(remove_nodes=[t], remove_edges=[e for e in data.edges.values() if e.tail == t.name or e.head == t.name])
 
 

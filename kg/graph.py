@@ -7,28 +7,29 @@
     >>> g.stats("tasks")["nodes"], g.stats("tasks")["edges"]
     (131, 693)
 
-Queries load the backend's records once (:meth:`data`) and answer from a networkx view;
-``used_for`` and ``affords`` first try the backend's fast path (a SPARQL query on RDF
-stores) and fall back to the generic path when it is not implemented or finds nothing.
+Queries load the backend's records once (:meth:`data`) and answer from plain dicts (a
+:class:`kg.index.Index` per variant), so no query imports networkx or rdflib; ``used_for`` and
+``affords`` first try the backend's fast path (a SPARQL query on RDF stores, the in-memory index
+on the networkx backend) and fall back to the generic path when it is not implemented or finds
+nothing.
 """
 from __future__ import annotations
 
-import difflib
 from collections import Counter
 from dataclasses import dataclass, field
 from functools import cached_property
-
-import networkx as nx
+from typing import TYPE_CHECKING
 
 from kg import vocab as V
 from kg.backends.base import Backend
-from kg.errors import AmbiguousNameError, EmptyStoreError, UnknownNodeError
+from kg.errors import EmptyStoreError
+from kg.index import Index, reachable, shortest_paths
+from kg.names import resolve
 from kg.records import ChangeSet, Edge, KGData, Node
 from kg.variants import ALL, Variant
 
-ADJ_TYPES = ("class", "concept", "task", "instance")  # = kg.adjacency.NODE_TYPES (kept numpy-free here)
-TYPE_ORDER = {t: i for i, t in enumerate(ADJ_TYPES)}
-
+if TYPE_CHECKING:
+    from kg.adjacency import Adjacency
 
 @dataclass
 class Affordance:
@@ -111,53 +112,24 @@ class KnowledgeGraph:
             self._views[v] = v.select(self.data())
         return self._views[v]
 
-    def _graph(self, variant=ALL, min_score: float = 0.0) -> nx.MultiDiGraph:
-        key = ("nx", Variant.parse(variant, min_score))
+    def index(self, variant=ALL, min_score: float = 0.0) -> Index:
+        """Edges by endpoint and the Is-A lists of a variant (cached until the next edit)."""
+        key = ("index", Variant.parse(variant, min_score))
         if key not in self._views:
-            data = self.view(variant, min_score)
-            g = nx.MultiDiGraph()
-            g.add_nodes_from(data.nodes)
-            for e in data.edges.values():
-                g.add_edge(e.head, e.tail, key=(e.relation, e.source), edge=e)
-            self._views[key] = g
+            self._views[key] = Index(self.view(variant, min_score))
         return self._views[key]
 
-    def _isa(self, variant=ALL, min_score: float = 0.0) -> nx.DiGraph:
-        """child -> parent graph of the Is-A edges of a variant."""
-        key = ("isa", Variant.parse(variant, min_score))
-        if key not in self._views:
-            data = self.view(variant, min_score)
-            g = nx.DiGraph()
-            g.add_nodes_from(n for n, node in data.nodes.items() if node.type in ("class", "concept"))
-            g.add_edges_from((e.head, e.tail) for e in data.edges.values() if e.relation == "is_a")
-            self._views[key] = g
-        return self._views[key]
+    def _records_index(self) -> Index:
+        """The index of every record (dangling edges included, unlike any variant's view)."""
+        if "records" not in self._views:
+            self._views["records"] = Index(self.data())
+        return self._views["records"]
 
     # ------------------------------------------------------------------ names
     def resolve(self, name: str, types: tuple[str, ...] | None = None) -> str:
-        """The node a user means: exact name, task label (``pick up``) or unambiguous lemma (``mug``)."""
-        nodes = self.data().nodes
-        kind = "/".join(types) if types else "node"
-
-        def ok(n: str) -> bool:
-            return n in nodes and (types is None or nodes[n].type in types)
-
-        raw = name.strip()
-        for cand in (raw, V.task_name(raw)):
-            if ok(cand):
-                return cand
-        lemma = V.task_name(raw)
-        matches = sorted(n for n in nodes if ok(n) and n.split(".")[0] == lemma and ".n." in n)
-        if len(matches) == 1:
-            return matches[0]
-        if len(matches) > 1:
-            raise AmbiguousNameError(name, matches)
-        pool = [n for n in nodes if ok(n)]
-        close = difflib.get_close_matches(lemma, pool, n=5, cutoff=0.6)
-        lemmas = {n.split(".")[0]: n for n in pool}
-        close += [lemmas[m] for m in difflib.get_close_matches(lemma, list(lemmas), n=5, cutoff=0.6)]
-        close += sorted(n for n in pool if lemma and lemma in n.split(".")[0])
-        raise UnknownNodeError(name, list(dict.fromkeys(close))[:6], kind=kind)
+        """The node a user means: exact name, task label (``pick up``) or unambiguous lemma (``mug``)
+        (see :func:`kg.names.resolve`)."""
+        return resolve(self.data().nodes, name, types)
 
     def node(self, name: str) -> Node:
         return self.data().nodes[self.resolve(name)]
@@ -180,8 +152,8 @@ class KnowledgeGraph:
                 edges = []
             if edges:
                 return self._direct(edges)
-        node = self.resolve(name, ("class", "concept"))
-        direct = [e for e in self.view(v).edges.values() if e.head == node and e.relation == "used_for"]
+        node = self.resolve(name, V.HIERARCHY_TYPES)
+        direct = self.index(v).edges_from(node, "used_for")
         if direct:
             return self._direct(direct)
         return self._inherited(node, v)
@@ -199,20 +171,18 @@ class KnowledgeGraph:
         return sorted(out, key=lambda a: (-a.score, a.task))
 
     def _inherited(self, node: str, v: Variant) -> list[Affordance]:
-        isa = self._isa(v)
+        idx = self.index(v)
         tasks_of: dict[str, set[str]] = {}
         for e in self.view(v).edges.values():
             if e.relation == "used_for":
                 tasks_of.setdefault(e.head, set()).add(e.tail)
-        supporters: dict[str, list[str]] = {}  # class -> path from node to it
-        below = nx.single_source_shortest_path(isa.reverse(copy=False), node)  # node -> descendants
-        supporters = {c: p for c, p in below.items() if c != node and c in tasks_of}
+        below = shortest_paths(idx.children, node)  # node -> descendants
+        supporters = {c: p for c, p in below.items() if c != node and c in tasks_of}  # class -> path from node
         if not supporters:
-            up = nx.single_source_shortest_path(isa, node)  # node -> ancestors
+            up = shortest_paths(idx.parents, node)  # node -> ancestors
             for dist in sorted({len(p) - 1 for p in up.values() if len(p) > 1}):
                 for anc, up_path in ((a, p) for a, p in up.items() if len(p) - 1 == dist):
-                    down = nx.single_source_shortest_path(isa.reverse(copy=False), anc)
-                    for c, dp in down.items():
+                    for c, dp in shortest_paths(idx.children, anc).items():
                         if c != node and c in tasks_of and c not in supporters:
                             supporters[c] = up_path + dp[1:]
                 if supporters:
@@ -244,33 +214,34 @@ class KnowledgeGraph:
             if edges:
                 return edges
         t = self.resolve(task, ("task",))
-        return sorted((e for e in self.view(v).edges.values() if e.tail == t and e.relation == "used_for"),
-                      key=lambda e: e.key)
+        return self.index(v).edges_to(t, "used_for")
 
     def ancestors(self, name: str, variant=ALL) -> list[str]:
-        n = self.resolve(name, ("class", "concept"))
-        return sorted(nx.descendants(self._isa(variant), n))
+        """Every concept above ``name`` through Is-A (transitively), sorted."""
+        n = self.resolve(name, V.HIERARCHY_TYPES)
+        return sorted(reachable(self.index(variant).parents, n))
 
     def descendants(self, name: str, variant=ALL) -> list[str]:
-        n = self.resolve(name, ("class", "concept"))
-        return sorted(nx.ancestors(self._isa(variant), n))
+        """Every class and concept below ``name`` through Is-A (transitively), sorted."""
+        n = self.resolve(name, V.HIERARCHY_TYPES)
+        return sorted(reachable(self.index(variant).children, n))
 
     def neighbours(self, name: str, variant=ALL, min_score: float = 0.0) -> list[dict]:
+        """Every edge of the variant touching ``name``, as ``{direction, relation, node, source, score}``."""
         n = self.resolve(name)
-        g = self._graph(variant, min_score)
-        out = [{"direction": "out", "relation": d["edge"].relation, "node": t, "source": d["edge"].source,
-                "score": d["edge"].score} for _, t, d in g.out_edges(n, data=True)]
-        out += [{"direction": "in", "relation": d["edge"].relation, "node": h, "source": d["edge"].source,
-                 "score": d["edge"].score} for h, _, d in g.in_edges(n, data=True)]
+        idx = self.index(variant, min_score)
+        out = [{"direction": "out", "relation": e.relation, "node": e.tail, "source": e.source, "score": e.score}
+               for e in idx.out.get(n, ())]
+        out += [{"direction": "in", "relation": e.relation, "node": e.head, "source": e.source, "score": e.score}
+                for e in idx.into.get(n, ())]
         return sorted(out, key=lambda r: (r["direction"], r["relation"], r["node"], r["source"]))
 
     def show(self, name: str) -> dict:
         """One node: type, label, source, parents, children, tasks (or classes), instances."""
         n = self.resolve(name)
         node = self.data().nodes[n]
-        edges = self.data().edges.values()
-        out_e = [e for e in edges if e.head == n]
-        in_e = [e for e in edges if e.tail == n]
+        idx = self._records_index()
+        out_e, in_e = idx.out.get(n, ()), idx.into.get(n, ())
         doc = {
             "name": n, "type": node.type, "label": node.label, "source": node.source,
             "iri": V.node_iri(n, node.type),
@@ -280,7 +251,7 @@ class KnowledgeGraph:
         if node.instance_count is not None:
             doc["instance_count"] = node.instance_count
         rel = lambda es, r, end: sorted({getattr(e, end) for e in es if e.relation == r})  # noqa: E731
-        if node.type in ("class", "concept"):
+        if node.type in V.HIERARCHY_TYPES:
             doc["parents"] = rel(out_e, "is_a", "tail")
             doc["children"] = rel(in_e, "is_a", "head")
             doc["tasks"] = rel(out_e, "used_for", "tail")
@@ -312,39 +283,16 @@ class KnowledgeGraph:
         }
 
     def adjacency(self, variant=None, min_score: float = 0.0) -> "Adjacency":
-        """The variant as numpy arrays (see :class:`kg.adjacency.Adjacency`); deterministic order."""
-        import numpy as np
+        """The variant as numpy arrays (see :func:`kg.adjacency.adjacency`); deterministic order."""
+        from kg.adjacency import adjacency
 
-        from kg.adjacency import NODE_TYPES, RELATIONS, Adjacency
-
-        assert NODE_TYPES == ADJ_TYPES
-        v = Variant.parse(variant, min_score)
-        data = self.view(v)
-        nodes = sorted(data.nodes.values(), key=lambda n: (TYPE_ORDER[n.type], n.name))
-        index = {n.name: i for i, n in enumerate(nodes)}
-        best: dict[tuple, float] = {}
-        for e in data.edges.values():
-            k = (e.head, e.relation, e.tail)
-            best[k] = max(best.get(k, 0.0), e.weight)
-        keys = sorted(best, key=lambda k: (index[k[0]], index[k[2]], k[1]))
-        edge_index = np.array([[index[h] for h, _, _ in keys], [index[t] for _, _, t in keys]], dtype=np.int64).reshape(2, -1)
-        return Adjacency(
-            names=tuple(n.name for n in nodes),
-            labels=tuple(n.label for n in nodes),
-            node_type=np.array([TYPE_ORDER[n.type] for n in nodes], dtype=np.int64),
-            edge_index=edge_index,
-            edge_type=np.array([RELATIONS.index(r) for _, r, _ in keys], dtype=np.int64),
-            edge_score=np.array([best[k] for k in keys], dtype=np.float64),
-            variant=v.name,
-        )
+        return adjacency(self.data(), variant, min_score)
 
     # ------------------------------------------------------------------ RDF
     def sparql(self, query: str):
-        """Run SPARQL: natively on RDF backends, else on an rdflib copy of the records."""
-        try:
+        """Run SPARQL: natively on backends that support it, else on an rdflib copy of the records."""
+        if self.backend.supports_sparql:
             return self.backend.sparql(query)
-        except NotImplementedError:
-            pass
         from kg.backends.rdflib_backend import RdflibBackend
         from kg.rdf import to_quads
 

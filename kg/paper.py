@@ -99,14 +99,15 @@ def main(argv: list[str] | None = None) -> int:
     except TogError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
-    from kg.rdf import format_for, serialize, write_file_atomic
+    from kg.files import atomic_write
+    from kg.rdf import format_for, serialize
 
     fmt = format_for(args.out) if args.out else "turtle"
     text = serialize(data, fmt)
     if fmt == "turtle":
         text = HEADER + text
     if args.out:
-        write_file_atomic(text, args.out)
+        atomic_write(args.out, text)
     else:
         sys.stdout.write(text)
     return 0

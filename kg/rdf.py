@@ -6,7 +6,6 @@ sources in the edge annotations, so every format round-trips exactly.
 """
 from __future__ import annotations
 
-import os
 from collections import defaultdict
 from pathlib import Path
 from typing import Iterable, Iterator
@@ -16,6 +15,7 @@ from rdflib.namespace import RDF, RDFS, XSD
 
 from kg import vocab as V
 from kg.errors import OntologyFormatError
+from kg.files import atomic_write
 from kg.records import Edge, KGData, Node
 
 Quad = tuple  # (URIRef, URIRef, term, URIRef)
@@ -221,24 +221,9 @@ def serialize(data: KGData, fmt: str) -> str:
     return g.serialize(format=fmt)
 
 
-def write_file_atomic(text: str, path: str | Path) -> None:
-    """Write through a temporary file in the same folder, fsync, then atomic rename."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    try:
-        with open(tmp, "w", encoding="utf-8") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-
-
 def write_file(data: KGData, path: str | Path, fmt: str | None = None) -> None:
-    write_file_atomic(serialize(data, format_for(path, fmt)), path)
+    """Serialise ``data`` (format from the suffix unless ``fmt``) and write it atomically."""
+    atomic_write(path, serialize(data, format_for(path, fmt)))
 
 
 # ---------------------------------------------------------------- SPARQL Update text

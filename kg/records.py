@@ -1,11 +1,11 @@
 """Backend-neutral records: the nodes and edges every backend stores and returns.
 
 A backend only has to load all records (:class:`KGData`) and apply a :class:`ChangeSet`
-atomically; every query is defined once on these records (see :mod:`kg.queries`).
+atomically; every query is defined once on these records (see :mod:`kg.graph`).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields
 
 from kg.vocab import RELATION_ENDPOINTS, is_generated
 
@@ -127,4 +127,36 @@ class ChangeSet:
         return out
 
 
-__all__ = ["Node", "Edge", "KGData", "ChangeSet", "replace"]
+# ---------------------------------------------------------------- records <-> JSON
+JSON_FORMAT = "tog-kg/1"
+NODE_FIELDS = tuple(f.name for f in fields(Node))
+EDGE_FIELDS = tuple(f.name for f in fields(Edge))
+
+
+def to_json(data: KGData) -> dict:
+    """tog's JSON shape (``tog kg export --format json``, the parsed-ontology cache)::
+
+        {"format": "tog-kg/1", "nodes": [{Node fields}...], "edges": [{Edge fields}...]}
+
+    Nodes are sorted by (type, name), edges by key, so equal graphs give equal documents.
+    """
+    return {
+        "format": JSON_FORMAT,
+        "nodes": [{k: getattr(n, k) for k in NODE_FIELDS} for n in sorted(data.nodes.values(), key=lambda n: (n.type, n.name))],
+        "edges": [{k: getattr(e, k) for k in EDGE_FIELDS} for e in sorted(data.edges.values(), key=lambda e: e.key)],
+    }
+
+
+def from_json(doc: dict) -> KGData:
+    """The records of a :func:`to_json` document; ``ValueError`` / ``TypeError`` / ``KeyError`` if it is not one."""
+    if not isinstance(doc, dict) or doc.get("format") != JSON_FORMAT:
+        raise ValueError(f"not a {JSON_FORMAT} document")
+    data = KGData()
+    for n in doc["nodes"]:
+        data.add_node(Node(**n))
+    for e in doc["edges"]:
+        data.add_edge(Edge(**e))
+    return data
+
+
+__all__ = ["Node", "Edge", "KGData", "ChangeSet", "to_json", "from_json", "JSON_FORMAT"]

@@ -38,7 +38,8 @@ RDFS_LABEL = "http://www.w3.org/2000/01/rdf-schema#label"
 RDFS_SUBCLASSOF = "http://www.w3.org/2000/01/rdf-schema#subClassOf"
 XSD = "http://www.w3.org/2001/XMLSchema#"
 
-# node type name -> (class IRI, IRI prefix of its nodes)
+# node type name -> (class IRI, IRI prefix of its nodes). The order is the type id of
+# ``kg.adjacency.Adjacency.node_type`` and the node order of an export: never reorder.
 NODE_TYPES = {
     "class": (VOCAB + "ObjectClass", BASE + "synset/"),
     "concept": (VOCAB + "Concept", BASE + "synset/"),
@@ -46,14 +47,18 @@ NODE_TYPES = {
     "instance": (VOCAB + "ObjectInstance", BASE + "instance/"),
 }
 TYPE_BY_IRI = {iri: name for name, (iri, _) in NODE_TYPES.items()}
+TYPE_ID = {name: i for i, name in enumerate(NODE_TYPES)}  # "class" -> 0, ..., "instance" -> 3
+HIERARCHY_TYPES = ("class", "concept")  # the node types Is-A joins
+ROOT = "entity.n.01"  # the root of the Is-A hierarchy (WordNet's)
 
-# relation name -> predicate IRI
+# relation name -> predicate IRI. The order is the relation id of ``Adjacency.edge_type``.
 RELATIONS = {
     "is_a": RDFS_SUBCLASSOF,
     "used_for": VOCAB + "usedFor",
     "instance_of": VOCAB + "instanceOf",
 }
 RELATION_BY_IRI = {iri: name for name, iri in RELATIONS.items()}
+RELATION_ID = {name: i for i, name in enumerate(RELATIONS)}  # "is_a" -> 0, "used_for" -> 1, "instance_of" -> 2
 # which node types a relation may join (head types, tail types)
 RELATION_ENDPOINTS = {
     "is_a": ({"class", "concept"}, {"class", "concept"}),

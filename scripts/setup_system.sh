@@ -1,11 +1,21 @@
 #!/usr/bin/env bash
 # Installs the Debian packages tog needs, only those that are missing.
-#   wordnet-base, wordnet-sense-index : WordNet 3.0 database for nltk (offline)
+#   bash scripts/setup_system.sh         everything (what `make setup` runs)
+#   bash scripts/setup_system.sh core    only what the core install (kg, cli, service) needs
+# core:
+#   wordnet-base, wordnet-sense-index : WordNet 3.0 database for nltk (offline; `kg add-class`, generators)
+# grasp extra (open3d, torch):
 #   libusb-1.0-0                      : needed by `import open3d`
 #   libvulkan1, mesa-vulkan-drivers   : open3d offscreen rendering on the CPU
 #   libgomp1                          : OpenMP runtime used by open3d / torch
 set -u
-pkgs="wordnet-base wordnet-sense-index libusb-1.0-0 libvulkan1 mesa-vulkan-drivers libgomp1"
+core_pkgs="wordnet-base wordnet-sense-index"
+grasp_pkgs="libusb-1.0-0 libvulkan1 mesa-vulkan-drivers libgomp1"
+case "${1:-all}" in
+  core) pkgs="$core_pkgs" ;;
+  all) pkgs="$core_pkgs $grasp_pkgs" ;;
+  *) echo "usage: $0 [core|all]" >&2; exit 2 ;;
+esac
 if ! command -v dpkg-query >/dev/null 2>&1; then
   echo "setup: not a Debian/Ubuntu system; install the equivalents of: $pkgs" >&2
   exit 0

@@ -1,9 +1,12 @@
-"""The backend interface: a small core, capability flags, optional fast paths.
+"""The backend interface: a small core, one capability flag, optional fast paths.
 
-A backend must implement :meth:`Backend.load` (every record) and :meth:`Backend.apply`
-(one atomic change). Everything else has a generic implementation on top of those two;
-a backend may override a fast path, and a fast path that raises ``NotImplementedError``
-makes the caller fall back to the generic path (the pattern of rdflib's ``Store``).
+A backend must implement :meth:`Backend.from_spec` (how a spec string opens it),
+:meth:`Backend.load` (every record) and :meth:`Backend.apply` (one atomic change: every
+backend is transactional, there is no non-atomic mode). Everything else has a generic
+implementation on top of those; a backend may override a fast path, and a fast path that
+raises ``NotImplementedError`` makes the caller fall back to the generic path (the pattern
+of rdflib's ``Store``). :attr:`Backend.supports_sparql` tells
+:meth:`kg.graph.KnowledgeGraph.sparql` whether to ask the backend or an rdflib copy.
 """
 from __future__ import annotations
 
@@ -15,17 +18,23 @@ from kg.records import ChangeSet, Edge, KGData
 class Backend:
     #: registry name (``networkx``, ``rdflib``, ``oxigraph``, ``sparql``)
     name: ClassVar[str] = "base"
-    #: data survives the process (on disk or remote)
-    persistent: ClassVar[bool] = False
-    #: answers SPARQL 1.1 queries natively
+    #: answers SPARQL 1.1 queries natively (:meth:`sparql`); read by ``KnowledgeGraph.sparql``
     supports_sparql: ClassVar[bool] = False
-    #: :meth:`apply` is all-or-nothing
-    transactional: ClassVar[bool] = True
 
     #: instance flag: False for the shipped ontology and read-only opens
     writable: bool = True
 
     # ----------------------------------------------------------- the core
+    @classmethod
+    def from_spec(cls, arg: str | None, **options: Any) -> "Backend":
+        """The backend a spec names (see :mod:`kg.backends.registry`).
+
+        ``arg`` is the part after ``NAME:`` (``None`` when the spec has none); ``options`` are the
+        caller's keywords: ``read_only``, ``create`` (make an empty store), ``update_url`` (SPARQL);
+        a backend ignores the ones it does not know (accept ``**_``).
+        """
+        raise NotImplementedError(f"{cls.__name__} does not say how a spec opens it (from_spec)")
+
     def load(self) -> KGData:
         """Every node and edge the backend holds."""
         raise NotImplementedError

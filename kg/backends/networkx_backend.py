@@ -1,21 +1,21 @@
-"""In-memory backend on a networkx ``MultiDiGraph`` (the default for experiments).
+"""In-memory backend (the default for experiments and for the shipped ontology).
 
-Nodes carry their :class:`~kg.records.Node` fields as attributes; each edge is keyed by its
-source, so the same Used-For edge from two sources stays two records. With a file, every
-change is written back through a temporary file and an atomic rename, under a lock file;
-a second writer waits for the lock and applies its change on top of the first one's.
+The records live in plain dicts with an :class:`~kg.index.Index` for the neighbourhood fast
+paths, so opening and asking the shipped ontology never imports networkx; :attr:`graph` gives
+them as a networkx ``MultiDiGraph`` (:func:`kg.networkx_view.to_networkx`) for whoever wants
+networkx's algorithms. With a file, every change is written back through the atomic writer,
+under a lock file; a second writer waits for the lock and applies its change on top of the
+first one's.
 """
 from __future__ import annotations
 
-from dataclasses import asdict
 from pathlib import Path
-
-import networkx as nx
 
 from kg.backends.base import Backend
 from kg.errors import ReadOnlyError
 from kg.files import writer_lock
-from kg.records import ChangeSet, Edge, KGData, Node
+from kg.index import Index
+from kg.records import ChangeSet, Edge, KGData
 
 
 class NetworkxBackend(Backend):
@@ -25,9 +25,7 @@ class NetworkxBackend(Backend):
         self.path = Path(path) if path else None
         self.shipped = shipped
         self.writable = not (read_only or shipped)
-        self.graph = nx.MultiDiGraph()
-        if self.path is not None and self.path.exists():
-            self._set(self._read())
+        self._set(self._read() if self.path is not None and self.path.exists() else KGData())
         self._stamp = self._file_stamp()
 
     @classmethod
@@ -40,13 +38,7 @@ class NetworkxBackend(Backend):
 
     # ----------------------------------------------------------- core
     def load(self) -> KGData:
-        data = KGData()
-        for name, attrs in self.graph.nodes(data=True):
-            if "record" in attrs:  # an endpoint of a dangling edge has none
-                data.add_node(Node(**attrs["record"]))
-        for h, t, source, attrs in self.graph.edges(keys=True, data=True):
-            data.add_edge(Edge(**attrs["record"]))
-        return data
+        return self._data.copy()
 
     def check_writable(self) -> None:
         if self.shipped:
@@ -59,15 +51,15 @@ class NetworkxBackend(Backend):
     def apply(self, changes: ChangeSet) -> None:
         self.check_writable()
         if self.path is None:
-            self._set(changes.apply_to(self.load()))
+            self._set(changes.apply_to(self._data))
             return
         from kg.rdf import write_file
 
         with writer_lock(self.path):
             # another writer may have changed the file since we read it: apply on top of its version
-            current = self._read() if self._file_stamp() != self._stamp else self.load()
+            current = self._read() if self._file_stamp() != self._stamp else self._data
             new = changes.apply_to(current)
-            write_file(new, self.path)  # temp file + fsync + rename: the old file or the new one
+            write_file(new, self.path)  # atomic: the old file or the new one
             self._set(new)
             self._stamp = self._file_stamp()
 
@@ -76,18 +68,28 @@ class NetworkxBackend(Backend):
             return "networkx (shipped ontology, read-only)"
         return f"networkx:{self.path}" if self.path else "networkx (in memory)"
 
+    @property
+    def graph(self):
+        """The records as a networkx ``MultiDiGraph`` (built on first use, after every change)."""
+        if self._graph is None:
+            from kg.networkx_view import to_networkx
+
+            self._graph = to_networkx(self._data)
+        return self._graph
+
     # ----------------------------------------------------------- fast paths
     def edges_from(self, name: str, relation: str) -> list[Edge]:
-        if name not in self.graph:
-            return []
-        return [Edge(**a["record"]) for _, _, a in self.graph.out_edges(name, data=True) if a["record"]["relation"] == relation]
+        return self._index().edges_from(name, relation)
 
     def edges_to(self, name: str, relation: str) -> list[Edge]:
-        if name not in self.graph:
-            return []
-        return [Edge(**a["record"]) for _, _, a in self.graph.in_edges(name, data=True) if a["record"]["relation"] == relation]
+        return self._index().edges_to(name, relation)
 
     # ----------------------------------------------------------- helpers
+    def _index(self) -> Index:
+        if self._idx is None:
+            self._idx = Index(self._data)
+        return self._idx
+
     def _read(self) -> KGData:
         from kg.cache import read_ontology
 
@@ -100,9 +102,6 @@ class NetworkxBackend(Backend):
         return (st.st_mtime_ns, st.st_size)
 
     def _set(self, data: KGData) -> None:
-        g = nx.MultiDiGraph()
-        for node in data.nodes.values():
-            g.add_node(node.name, record=asdict(node))
-        for edge in data.edges.values():
-            g.add_edge(edge.head, edge.tail, key=edge.source + "|" + edge.relation, record=asdict(edge))
-        self.graph = g
+        self._data = data
+        self._idx = None
+        self._graph = None

@@ -35,7 +35,6 @@ def to_rdflib(term):
 
 class OxigraphBackend(RDFStoreBackend):
     name = "oxigraph"
-    persistent = True
 
     def __init__(self, path: str | Path, *, read_only: bool = False, create: bool = False):
         import pyoxigraph as ox

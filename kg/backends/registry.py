@@ -17,7 +17,6 @@ Classes are imported only when chosen, so choosing networkx never imports pyoxig
 from __future__ import annotations
 
 import importlib
-from importlib.metadata import entry_points
 from pathlib import Path
 
 from kg.errors import UnknownBackendError
@@ -33,6 +32,13 @@ BUILTIN = {
 RDF_SUFFIXES = {".ttl", ".turtle", ".nt", ".trig", ".nq", ".jsonld", ".json-ld"}
 
 _extra: dict[str, object] = {}
+
+
+def entry_points(group: str = ENTRY_POINT_GROUP):
+    """Installed entry points of ``group`` (importlib.metadata is imported only when a spec needs it)."""
+    from importlib.metadata import entry_points as _entry_points
+
+    return _entry_points(group=group)
 
 
 def register(name: str, target) -> None:
@@ -54,9 +60,14 @@ def parse_spec(spec: str | None) -> tuple[str, str | None]:
     if spec.startswith(("http://", "https://")):
         return "sparql", spec
     name, sep, arg = spec.partition(":")
-    if name in BUILTIN or name in _extra or name in {ep.name for ep in entry_points(group=ENTRY_POINT_GROUP)}:
+    if name in BUILTIN or name in _extra:
         return name, (arg or None) if sep else None
-    if Path(spec).suffix.lower() in RDF_SUFFIXES:
+    is_file = Path(spec).suffix.lower() in RDF_SUFFIXES
+    if is_file and not sep:  # a plain file name: no need to scan the installed entry points
+        return "networkx", spec
+    if name in {ep.name for ep in entry_points(group=ENTRY_POINT_GROUP)}:
+        return name, (arg or None) if sep else None
+    if is_file:
         return "networkx", spec
     raise UnknownBackendError(
         f"unknown knowledge-graph spec {spec!r}: use an RDF file (.ttl, .trig, .nt, .nq, .jsonld), "

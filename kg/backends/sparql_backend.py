@@ -29,7 +29,6 @@ def endpoint_urls(url: str, update_url: str | None = None) -> tuple[str, str]:
 
 class SparqlBackend(RDFStoreBackend):
     name = "sparql"
-    persistent = True
 
     def __init__(self, url: str, *, update_url: str | None = None, read_only: bool = False, timeout: float = TIMEOUT_S):
         self.url = url

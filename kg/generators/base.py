@@ -14,9 +14,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from kg.errors import TogError, UnknownNodeError
+from kg.errors import TogError
+from kg.names import resolve
 from kg.records import Edge, KGData
-from kg.vocab import GENERATED_PREFIX, task_name
+from kg.vocab import GENERATED_PREFIX
 
 
 @dataclass
@@ -45,24 +46,8 @@ def used_for_table(data: KGData) -> dict[str, set[str]]:
 
 
 def resolve_in(data: KGData, name: str, types: tuple[str, ...]) -> str:
-    """Exact node name, task label (``pick up``) or unique synset lemma among nodes of ``types``."""
-    nodes = data.nodes
-    raw = (name or "").strip()
-    for cand in (raw, task_name(raw)):
-        if cand in nodes and nodes[cand].type in types:
-            return cand
-    lemma = task_name(raw)
-    hits = sorted(n for n, nd in nodes.items() if nd.type in types and n.split(".")[0] == lemma and ".n." in n)
-    if len(hits) == 1:
-        return hits[0]
-    if len(hits) > 1:
-        from kg.errors import AmbiguousNameError
-
-        raise AmbiguousNameError(name, hits)
-    import difflib
-
-    pool = [n for n, nd in nodes.items() if nd.type in types]
-    raise UnknownNodeError(name, difflib.get_close_matches(raw, pool, n=5, cutoff=0.6), kind="/".join(types))
+    """The node ``name`` means among ``data``'s nodes of ``types`` (see :func:`kg.names.resolve`)."""
+    return resolve(data.nodes, name, types)
 
 
 class Generator:

@@ -141,3 +141,28 @@ def test_query_commands_do_not_import_torch_or_open3d():
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=Path(__file__).parents[2])
     assert "drink, handover, pour, scoop" in r.stdout
     assert "HEAVY []" in r.stdout, r.stdout
+
+
+def test_affords_answers_from_the_compiled_cache_without_rdflib_or_networkx():
+    """A cold `tog kg affords` on the shipped graph reads the records cache with the stdlib only;
+    so do the other query commands."""
+    from kg.cache import cache_file
+    from ontologies import SHIPPED
+
+    queries = [["kg", "affords", "mug.n.04"], ["kg", "affords", "vessel.n.03", "--explain"], ["kg", "used-for", "scoop"],
+               ["kg", "show", "mug"], ["kg", "ancestors", "mug.n.04"], ["kg", "descendants", "container.n.01"],
+               ["kg", "neighbours", "mug.n.04"], ["kg", "stats", "--json"]]
+    heavy = "sorted({m.split('.')[0] for m in sys.modules} & {'rdflib', 'networkx', 'torch', 'open3d', " \
+            "'sentence_transformers', 'pyoxigraph', 'sklearn'})"
+    code = ("import sys; from cli.main import main\n"
+            "def run(args):\n    try:\n        main(args)\n    except SystemExit as e:\n        assert not e.code, (args, e.code)\n"
+            f"run({queries[0]!r})\nprint('HEAVY', {heavy}, flush=True)\n"
+            f"for q in {queries[1:]!r}:\n    run(q)\nprint('HEAVY', {heavy})\n")
+    runs = []
+    for _ in range(2):  # the first run may parse the Turtle (and fill the cache), the second must not
+        r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=Path(__file__).parents[2])
+        assert r.returncode == 0 and "drink, handover, pour, scoop" in r.stdout, r.stdout + r.stderr
+        runs.append(r.stdout)
+    assert cache_file(SHIPPED).is_file()
+    assert runs[1].count("HEAVY []") == 2, runs[1]
+    assert "via vessel.n.03 ->" in runs[1] and "instrumentality.n.03" in runs[1]

@@ -6,7 +6,7 @@ import pytest
 import kg
 from kg import edit
 from kg.errors import ReadOnlyError, TogError, UnknownNodeError
-from kg.records import ChangeSet, Edge, Node
+from kg.records import Edge, Node
 
 
 def test_task_edits_round_trip(filled):

@@ -1,0 +1,48 @@
+"""One home per concern: the pure adjacency export, the one networkx shape, the one JSON shape."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+import kg
+from kg.adjacency import NODE_TYPES, RELATIONS, adjacency
+from kg.backends.base import Backend
+from kg.backends.registry import BUILTIN, backend_class
+from kg.records import from_json, to_json
+from kg.vocab import NODE_TYPES as VOCAB_TYPES
+from kg.vocab import RELATIONS as VOCAB_RELATIONS
+
+
+def test_adjacency_from_records_equals_the_graphs(shipped):
+    g = kg.open()
+    for variant in ("tasks", "wordnet", "tasks+wordnet"):
+        a, b = adjacency(shipped, variant), g.adjacency(variant)
+        assert a.digest == b.digest and np.array_equal(a.edge_score, b.edge_score) and a.labels == b.labels
+    pruned = shipped.copy()
+    del pruned.edges[("mug.n.04", "used_for", "pour", "stage1")]
+    a = adjacency(pruned, "tasks")
+    assert a.num_edges == 692 and a.digest != adjacency(shipped, "tasks").digest
+    assert NODE_TYPES == tuple(VOCAB_TYPES) and RELATIONS == tuple(VOCAB_RELATIONS)
+
+
+def test_networkx_view_round_trips(shipped):
+    from kg.networkx_view import from_networkx, to_networkx
+
+    g = to_networkx(shipped)
+    assert (g.number_of_nodes(), g.number_of_edges()) == (155, 799)
+    back = from_networkx(g)
+    assert back.nodes == shipped.nodes and back.edges == shipped.edges
+
+
+def test_json_round_trips(shipped):
+    doc = json.loads(json.dumps(to_json(shipped)))
+    assert doc["format"] == "tog-kg/1"
+    back = from_json(doc)
+    assert back.nodes == shipped.nodes and back.edges == shipped.edges
+
+
+def test_every_builtin_backend_says_how_a_spec_opens_it():
+    for name in BUILTIN:
+        cls = backend_class(name)
+        assert issubclass(cls, Backend) and cls.from_spec.__func__ is not Backend.from_spec.__func__, name
