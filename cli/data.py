@@ -3,9 +3,14 @@ from __future__ import annotations
 
 import click
 
-from cli.common import emit_json, handle_errors, json_option
+from cli.common import emit_json, handle_errors
+from cli.options import data_dir_argument, data_option, data_preset_option, json_option, quiet_option, seed_option
 
-data_dir_argument = click.argument("data_dir", required=False, type=click.Path(file_okay=False, exists=True))
+
+def _png(ctx, param, value: str | None) -> str | None:
+    if value is not None and not value.lower().endswith(".png"):
+        raise click.BadParameter(f"{value}: pictures are written as PNG; use a .png file name")
+    return value
 
 
 @click.group()
@@ -14,12 +19,12 @@ def data() -> None:
 
 
 @data.command()
-@click.option("--preset", type=click.Choice(["default", "tiny"]), default="default", show_default=True)
-@click.option("--seed", type=int, default=0, show_default=True)
+@data_preset_option
+@seed_option
 @click.option("--out", type=click.Path(file_okay=False), default=None,
               help="Output folder (default: the user cache, where commands look for the default dataset).")
 @click.option("--workers", type=click.IntRange(1), default=None, help="Processes (default: up to 2).")
-@click.option("--quiet", is_flag=True, help="No progress bar.")
+@quiet_option
 @handle_errors
 def make(preset, seed, out, workers, quiet):
     """Generate the procedural TaskGrasp (resumes an interrupted build)."""
@@ -31,7 +36,7 @@ def make(preset, seed, out, workers, quiet):
 
 @data.command()
 @data_dir_argument
-@click.option("--hist", "hist_png", type=click.Path(dir_okay=False), default=None,
+@click.option("--hist", "hist_png", type=click.Path(dir_okay=False), default=None, callback=_png,
               help="Write the histogram of per-object agreement between tasks (PNG).")
 @json_option
 @handle_errors
@@ -61,7 +66,7 @@ def stats(data_dir, hist_png, as_json):
 @data.command()
 @click.argument("obj", metavar="OBJECT")
 @click.option("--task", required=True)
-@click.option("--data", "data_dir", type=click.Path(file_okay=False, exists=True), default=None)
+@data_option
 @click.option("-o", "--out", type=click.Path(dir_okay=False), required=True)
 @handle_errors
 def show(obj, task, data_dir, out):
@@ -70,22 +75,9 @@ def show(obj, task, data_dir, out):
 
     from grasp.data import procedural
     from grasp.render import render_grasps
-    from kg import vocab as V
-    from kg.errors import TogError
 
     d = procedural.ensure(data_dir)
-    if obj not in d.synsets:
-        import difflib
-
-        close = difflib.get_close_matches(obj, d.objects, n=5, cutoff=0.4)
-        raise TogError(f"unknown object {obj!r}" + (f"; did you mean: {', '.join(close)}" if close else ""))
-    t = V.task_name(task)
-    gids = d.grasp_ids[obj]
-    labels = [d.stage2.get((obj, g, t)) for g in gids]
-    if all(lab is None for lab in labels):
-        s1 = d.stage1.get((obj, t), "not labelled")
-        raise TogError(f"{obj} has no grasp labels for {t} (Stage 1: {s1}); valid tasks: "
-                       + ", ".join(sorted(tt for (o, tt), v in d.stage1.items() if o == obj and "True" in v)))
+    t, labels = d.grasp_labels(obj, task)
     scores = np.array([1.0 if lab == 1 else 0.0 for lab in labels])
     backend = render_grasps(d.cloud(obj), d.grasps(obj), out, scores=scores)
     click.echo(f"wrote {out} ({int(scores.sum())}/{len(scores)} suitable for {t}; {backend})")
@@ -96,7 +88,7 @@ def show(obj, task, data_dir, out):
 @click.option("--kind", type=click.Choice(["instance", "class", "task"]), multiple=True,
               help="Held-out setting (repeatable; default all three).")
 @click.option("--folds", type=click.IntRange(2), default=4, show_default=True)
-@click.option("--seed", type=int, default=0, show_default=True)
+@seed_option
 @json_option
 @handle_errors
 def split(data_dir, kind, folds, seed, as_json):

@@ -3,59 +3,69 @@ from __future__ import annotations
 
 import click
 
-from cli.common import emit_json, handle_errors, json_option
+from cli.common import emit_json, handle_errors
+from cli.options import (data_option, json_option, kg_spec, min_score_option, model_preset_option, quiet_option,
+                         seed_option, variant_option)
+from grasp.experiments.config import SPLITS, RunConfig
+from grasp.model.registry import MODELS, default_study
 
 
-def _folds(text: str) -> tuple[int, ...]:
+def _names(ctx, param, text: str) -> tuple[str, ...]:
+    """``a,b, c`` -> ``("a", "b", "c")``."""
+    return tuple(v.strip() for v in text.split(",") if v.strip())
+
+
+def _folds(ctx, param, text: str) -> tuple[int, ...]:
+    """``0-2,3`` -> ``(0, 1, 2, 3)``."""
     out = []
     for part in text.split(","):
         a, _, b = part.partition("-")
-        out += list(range(int(a), int(b or a) + 1))
+        try:
+            out += list(range(int(a), int(b or a) + 1))
+        except ValueError:
+            raise click.BadParameter(f"{text!r}: expected fold numbers and ranges like 0-3 or 0,2") from None
     return tuple(out)
 
 
 def run_options(f):
     """Options every training run takes (shared by train and ablate)."""
     for opt in reversed([
-        click.option("--data", "data_dir", type=click.Path(file_okay=False, exists=True), default=None,
-                     help="TaskGrasp folder (default: the embedded procedural dataset, built on first use)."),
-        click.option("--preset", type=click.Choice(["cpu", "paper", "tiny"]), default="cpu", show_default=True),
+        data_option,
+        model_preset_option,
         click.option("--epochs", type=click.IntRange(0), default=None, help="Training epochs (default 2)."),
         click.option("--batch-size", type=click.IntRange(1), default=None, help="Global batch size (default 32)."),
         click.option("--train-samples", type=click.IntRange(1), default=None,
                      help="Annotated grasps drawn per epoch, each with all its labelled tasks (default 800)."),
         click.option("--all-samples", is_flag=True, help="Use every training sample each epoch."),
-        click.option("--lr", type=float, default=None, help="Learning rate (default: the preset's)."),
+        click.option("--lr", type=click.FloatRange(0, min_open=True), default=None, help="Learning rate (default: the preset's)."),
         click.option("--optimizer", type=click.Choice(["adam", "sgd"]), default="adam", show_default=True),
-        click.option("--seed", type=int, default=0, show_default=True),
+        seed_option,
         click.option("--heldout-edges", type=click.Choice(["all", "train"]), default="all", show_default=True,
                      help="Used-For edges of held-out classes/tasks in the graph: all (as the release) or train only."),
         click.option("--no-stage1-negatives", is_flag=True, help="Do not add Stage-1-negative grasps to training."),
-        click.option("--min-score", type=click.FloatRange(0, 1), default=0.0, help="Threshold for generated edges."),
+        min_score_option("Threshold for generated edges."),
         click.option("--kg", "kg_spec", default=None, metavar="SPEC", help="Knowledge graph (default: global --kg)."),
-        click.option("--quiet", is_flag=True, help="No progress bars."),
+        quiet_option,
     ]):
         f = opt(f)
     return f
 
 
 def _run_config(ctx, **o):
-    from grasp.experiments.config import RunConfig
-
     base = RunConfig()
     samples = None if o["all_samples"] else (o["train_samples"] or base.train_samples)
     return RunConfig(
         preset=o["preset"], seed=o["seed"], epochs=o["epochs"] if o["epochs"] is not None else base.epochs,
         batch_size=o["batch_size"] or base.batch_size, train_samples=samples, lr=o["lr"], optimizer=o["optimizer"],
         heldout_edges=o["heldout_edges"], stage1_negatives=not o["no_stage1_negatives"], min_score=o["min_score"],
-        kg=o["kg_spec"] or (ctx.find_root().obj or {}).get("kg_spec"), data=o["data_dir"],
+        kg=o["kg_spec"] or kg_spec(ctx), data=o["data_dir"],
     )
 
 
 @click.command()
-@click.option("--model", type=click.Choice(["gcngrasp", "sgn", "sgn-we", "random"]), default="gcngrasp", show_default=True)
-@click.option("--variant", default="tasks+wordnet", show_default=True)
-@click.option("--split", type=click.Choice(["instance", "class", "task"]), default="task", show_default=True)
+@click.option("--model", type=click.Choice(tuple(MODELS)), default=RunConfig.model, show_default=True)
+@variant_option(default=RunConfig.variant)
+@click.option("--split", type=click.Choice(SPLITS), default=RunConfig.split, show_default=True)
 @click.option("--fold", type=click.IntRange(0, 3), default=0, show_default=True)
 @run_options
 @click.option("-o", "--out", type=click.Path(file_okay=False), required=True, help="Run folder.")
@@ -86,28 +96,21 @@ def _print_run(doc: dict) -> None:
 @handle_errors
 def evaluate(run_dir, as_json):
     """Metrics of a run (evaluating it first if it has a checkpoint but no metrics yet)."""
-    import json
-    from pathlib import Path
-
-    from grasp.experiments.config import RunConfig
     from grasp.experiments.train import run
-    from kg.errors import TogError
 
-    p = Path(run_dir)
-    if not (p / "config.json").is_file():
-        raise TogError(f"{p}: not a run folder (no config.json)")
-    doc = run(RunConfig.from_json(json.loads((p / "config.json").read_text())), p, progress=False)
+    doc = run(RunConfig.read(run_dir), run_dir, progress=False)
     if as_json:
         return emit_json(doc)
     _print_run(doc)
 
 
 @click.command()
-@click.option("--models", default="gcngrasp,sgn,sgn-we,random", show_default=True)
-@click.option("--variants", default="tasks+wordnet,tasks,wordnet", show_default=True,
+@click.option("--models", default=",".join(default_study()), show_default=True,
+              callback=_names, help="Comma-separated models, of: " + ", ".join(MODELS) + ".")
+@click.option("--variants", default="tasks+wordnet,tasks,wordnet", show_default=True, callback=_names,
               help="Graph variants for GCNGrasp (the first is used by every model).")
-@click.option("--splits", default="task", show_default=True)
-@click.option("--folds", default="0-3", show_default=True)
+@click.option("--splits", default="task", show_default=True, callback=_names)
+@click.option("--folds", default="0-3", show_default=True, callback=_folds)
 @run_options
 @click.option("-o", "--out", type=click.Path(file_okay=False), default="results", show_default=True)
 @click.pass_context
@@ -117,10 +120,7 @@ def ablate(ctx, models, variants, splits, folds, out, **o):
     from grasp.experiments.report import write_report
     from grasp.experiments.study import StudyConfig, run_study
 
-    study = StudyConfig(models=tuple(m.strip() for m in models.split(",")),
-                        variants=tuple(v.strip() for v in variants.split(",")),
-                        splits=tuple(s.strip() for s in splits.split(",")), folds=_folds(folds),
-                        run=_run_config(ctx, **o))
+    study = StudyConfig(models=models, variants=variants, splits=splits, folds=folds, run=_run_config(ctx, **o))
     run_study(study, out, progress=not o["quiet"])
     rep = write_report(out)
     click.echo(rep["markdown"])

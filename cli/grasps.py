@@ -12,7 +12,8 @@ from pathlib import Path
 
 import click
 
-from cli.common import emit_json, handle_errors, json_option
+from cli.common import emit_json, handle_errors
+from cli.options import json_option, seed_option
 
 
 def _bbox(value: str | None):
@@ -52,7 +53,7 @@ def grasps() -> None:
 @click.argument("cloud", type=click.Path(dir_okay=False, path_type=Path))
 @click.option("-n", "n", type=click.IntRange(min=1), default=600, show_default=True, help="Grasps to sample.")
 @click.option("--select", "n_select", type=click.IntRange(min=1), default=None, help="Keep a spread-out subset of this size (farthest point sampling).")
-@click.option("--seed", type=int, default=0, show_default=True)
+@seed_option
 @click.option("-o", "--out", type=click.Path(dir_okay=False, path_type=Path), required=True, help="Output .npy, (K, 4, 4) float.")
 @click.option("--quality-out", type=click.Path(dir_okay=False, path_type=Path), default=None, help="Also save the per-grasp quality (K,) .npy.")
 @click.option("--render", "render_path", type=click.Path(dir_okay=False, path_type=Path), default=None, help="Also draw the grasps into this PNG.")
@@ -122,7 +123,7 @@ def sample(cloud, n, n_select, seed, out, quality_out, render_path, voxel, remov
 @click.option("--scores", type=click.Path(dir_okay=False, path_type=Path), default=None, help="(K,) .npy of scores: green high, red low.")
 @click.option("-o", "--out", type=click.Path(dir_okay=False, path_type=Path), required=True, help="Output PNG.")
 @click.option("--backend", type=click.Choice(["auto", "open3d", "matplotlib"]), default="auto", show_default=True)
-@click.option("--size", type=(int, int), default=(800, 600), show_default=True, help="Width and height in pixels.")
+@click.option("--size", type=(click.IntRange(16), click.IntRange(16)), default=(800, 600), show_default=True, help="Width and height in pixels.")
 @json_option
 @handle_errors
 def render(cloud, grasps_file, scores, out, backend, size, as_json):

@@ -3,7 +3,8 @@ from __future__ import annotations
 
 import click
 
-from cli.common import emit_json, handle_errors, json_option
+from cli.common import emit_json, handle_errors
+from cli.options import json_option, kg_spec, quiet_option, seed_option
 
 
 @click.command()
@@ -20,10 +21,10 @@ from cli.common import emit_json, handle_errors, json_option
 @click.option("--scale", type=float, default=1.0, show_default=True, help="Multiply coordinates (0.001 for millimetres).")
 @click.option("-n", "--candidates", type=click.IntRange(1), default=600, show_default=True)
 @click.option("--keep", type=click.IntRange(1), default=50, show_default=True, help="Candidates scored (farthest point sampling).")
-@click.option("--seed", type=int, default=0, show_default=True)
+@seed_option
 @click.option("--no-render", is_flag=True, help="Skip view.png.")
 @click.option("-o", "--out", type=click.Path(file_okay=False), required=True)
-@click.option("--quiet", is_flag=True)
+@quiet_option
 @json_option
 @click.pass_context
 @handle_errors
@@ -33,7 +34,7 @@ def infer(ctx, cloud, task, obj, run_dir, object_index, bbox, voxel, no_table, s
     from grasp.infer import infer as run_infer
     from grasp.infer import write_outputs
 
-    spec = (ctx.find_root().obj or {}).get("kg_spec")
+    spec = kg_spec(ctx)
     res = run_infer(cloud, task, obj, run_dir=run_dir, kg_spec=spec, object_index=object_index,
                     bbox=list(bbox) if bbox else None, voxel=voxel, remove_table=not no_table, scale=scale,
                     n_candidates=candidates, n_scored=keep, seed=seed, progress=not quiet)

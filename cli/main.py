@@ -1,7 +1,8 @@
 """Entry point of the ``tog`` command.
 
 Global options are defined here once; each command group is a module of its own
-(``cli/kg.py``, ``cli/grasps.py``, ...) loaded lazily so that query commands stay light.
+(``cli/kg/``, ``cli/grasps.py``, ...) loaded lazily so that query commands stay light. Options that
+several commands share live in :mod:`cli.options`, error translation in :mod:`cli.common`.
 """
 from __future__ import annotations
 
@@ -42,12 +43,19 @@ COMMAND_GROUPS = {
     metavar="URL",
     help="Separate SPARQL update URL for an http(s) endpoint (env TOG_KG_UPDATE).",
 )
+@click.option(
+    "--debug",
+    is_flag=True,
+    envvar="TOG_DEBUG",
+    help="On an error, print its traceback before the one-line message (env TOG_DEBUG=1).",
+)
 @click.version_option(package_name="tog")
 @click.pass_context
-def cli(ctx: click.Context, kg_spec: str | None, kg_update_url: str | None) -> None:
+def cli(ctx: click.Context, kg_spec: str | None, kg_update_url: str | None, debug: bool) -> None:
     """tog: task-oriented grasping with semantic knowledge."""
     ctx.ensure_object(dict)
     ctx.obj["kg_spec"] = kg_spec
+    ctx.obj["debug"] = debug
     ctx.obj["kg_options"] = {"update_url": kg_update_url} if kg_update_url else {}
 
 

@@ -26,66 +26,83 @@ MILLIMETRE_EXTENT = 20.0  # a capture wider than this many "metres" is almost su
 
 
 class InferError(TogError):
-    pass
+    """A capture, run folder or name that the pipeline cannot use."""
 
 
 @dataclass
 class Inference:
-    poses: np.ndarray  # (K, 4, 4) ranked best first, input frame
-    scores: np.ndarray  # (K,) in [0, 1]
-    task: str
-    object_class: str
-    object_cloud: np.ndarray  # (M, 3+) the segmented object, input frame
-    timings: dict = field(default_factory=dict)  # seconds per stage
-    model: dict = field(default_factory=dict)  # run, kind, checkpoint, preset
+    """What :func:`infer` returns: the scored candidates, best first, and how they were obtained."""
+
+    poses: np.ndarray  # (K, 4, 4) float, ranked best first, input frame
+    scores: np.ndarray  # (K,) float32 in [0, 1], descending
+    task: str  # the task node name (``pour``)
+    object_class: str  # the class node name (``mug.n.04``)
+    object_cloud: np.ndarray  # (M, 3+) float, the segmented object, input frame
+    timings: dict = field(default_factory=dict)  # seconds per stage: load, model, segmentation, sampling, scoring
+    model: dict = field(default_factory=dict)  # run (folder), kind (model name), preset, variant
     graph: dict = field(default_factory=dict)  # variant, nodes, edges, digest, spec
-    warnings: list = field(default_factory=list)
+    warnings: list = field(default_factory=list)  # str, one per thing the user should know
 
 
 def default_run_dir() -> Path:
-    from kg.cache import cache_dir
+    from kg.files import cache_dir
 
-    return cache_dir() / "models" / "gcngrasp-default"
+    return cache_dir("models", "gcngrasp-default")
 
 
 def ensure_default_model(progress: bool = True) -> Path:
-    """The default model: GCNGrasp on tasks+wordnet, trained once on the embedded dataset
-    (held-out-task split, fold 0, the CPU preset) on first use."""
+    """The run folder of the default model: GCNGrasp on tasks+wordnet, trained once on the
+    embedded dataset (held-out-task split, fold 0, the CPU preset) on first use. Training is
+    imported only then: loading and scoring a model never import it."""
+    from grasp.experiments.checkpoint import CHECKPOINT
     from grasp.experiments.config import RunConfig
     from grasp.experiments.train import run
 
     d = default_run_dir()
-    if not (d / "checkpoint.pt").is_file() or not (d / "metrics.json").is_file():
+    if not (d / CHECKPOINT).is_file() or not (d / "metrics.json").is_file():
         run(RunConfig(), d, progress=progress)
     return d
 
 
 def load_model(run_dir: str | Path, kg_spec: str | None = None):
-    """``(model, run config, adjacency)`` from a run folder, on the graph ``kg_spec`` names
-    (default: the graph the run was trained with)."""
-    import torch
+    """The trained model of a run folder, ready to score, on the graph ``kg_spec`` names.
 
+    Args:
+        run_dir: a folder written by ``tog train`` (``config.json`` and ``checkpoint.pt``).
+        kg_spec: the knowledge graph to score on (default: the graph the run was trained with).
+            A graph with added classes or tasks reuses every weight (the new nodes enter through
+            their frozen text embeddings); models that learned one row per node refuse it.
+    Returns:
+        ``(model, run config, adjacency, graph)``: the :class:`~grasp.model.base.GraspModel` in
+        eval mode (autograd untouched: :meth:`~grasp.model.base.GraspModel.score` runs under
+        ``torch.inference_mode``), its :class:`~grasp.experiments.config.RunConfig`, the
+        ``Adjacency`` it scores on and the open :class:`kg.graph.KnowledgeGraph`.
+    """
     import kg
-    from grasp.experiments.config import RunConfig
-    from grasp.experiments.train import build, load_checkpoint
+    from grasp.experiments.checkpoint import CHECKPOINT, build, load_checkpoint
+    from grasp.experiments.config import CONFIG, RunConfig
+    from grasp.model.registry import MODELS
+    from grasp.model.registry import get as model_info
 
     run_dir = Path(run_dir)
-    if not (run_dir / "config.json").is_file() or not (run_dir / "checkpoint.pt").is_file():
-        raise InferError(f"{run_dir}: not a trained run (needs config.json and checkpoint.pt; train one with `tog train -o {run_dir}`)")
-    cfg = RunConfig.from_json(json.loads((run_dir / "config.json").read_text()))
-    if cfg.model == "random":
-        raise InferError(f"{run_dir} holds the Random baseline; use a trained model")
+    if not (run_dir / CONFIG).is_file() or not (run_dir / CHECKPOINT).is_file():
+        raise InferError(f"{run_dir}: not a trained run (needs {CONFIG} and {CHECKPOINT}; train one with `tog train -o {run_dir}`)")
+    cfg = RunConfig.read(run_dir)
+    info = model_info(cfg.model)
+    if not info.trainable:
+        raise InferError(f"{run_dir} holds the {info.title} baseline; use a trained model")
     spec = kg_spec if kg_spec is not None else cfg.kg
     g = kg.open(spec)
     adj = g.adjacency(cfg.variant.replace("+instances", ""), cfg.min_score)
-    model, _ = build(cfg, adj, cfg.seed)
-    state = load_checkpoint(run_dir / "checkpoint.pt")["model"]
+    model, _ = build(cfg, adj)
+    state = load_checkpoint(run_dir / CHECKPOINT)["model"]
     own = model.state_dict()
     same_graph = state.get("_extra_state", {}).get("digest") == adj.digest
     if not same_graph:
-        if cfg.model == "sgn":
-            raise InferError("SGN learns one embedding per graph node and cannot use a changed graph; "
-                             "use a gcngrasp or sgn-we run with --kg")
+        if info.graph_bound:
+            usable = " or ".join(n for n, m in MODELS.items() if m.trainable and not m.graph_bound)
+            raise InferError(f"{info.title} learns one embedding per graph node and cannot use a changed graph; "
+                             f"use a {usable} run with --kg")
         if model.cfg.finetune_embeddings:
             raise InferError("this run fine-tuned its node embeddings; it needs the graph it was trained on")
         # the graph changed (an added class or task): reuse every weight, keep the new graph's
@@ -98,7 +115,6 @@ def load_model(run_dir: str | Path, kg_spec: str | None = None):
     except RuntimeError as exc:
         raise InferError(f"{run_dir}: checkpoint does not fit the model ({str(exc).splitlines()[0]})") from None
     model.eval()
-    torch.set_grad_enabled(False)
     return model, cfg, adj, g
 
 
@@ -120,7 +136,15 @@ def infer(cloud, task: str, obj: str, *, run_dir: str | Path | None = None, kg_s
           object_index: int | None = None, bbox=None, voxel: float | None = None, remove_table: bool = True,
           scale: float = 1.0, n_candidates: int = N_CANDIDATES, n_scored: int = N_SCORED, seed: int = 0,
           progress: bool = True) -> Inference:
-    """Run the pipeline on ``cloud``: a path (.ply, .pcd, .xyz, .npy) or an ``(N, 3|6)`` array (metres)."""
+    """Run the pipeline on ``cloud``: a path (.ply, .pcd, .xyz, .npy) or an ``(N, 3|6)`` array (metres).
+
+    ``run_dir`` is a ``tog train`` folder (default: :func:`ensure_default_model`); ``task`` and
+    ``obj`` are names or unambiguous labels of the graph ``kg_spec`` names (default: the run's).
+    Returns an :class:`Inference`: the ``n_scored`` candidates (fewer if the sampler found fewer)
+    as ``(K, 4, 4)`` poses in the input frame with their ``(K,)`` scores in [0, 1], best first,
+    the resolved task and class names, the segmented object, seconds per stage, the model and
+    graph used and any warnings. Bad input raises :class:`~kg.errors.TogError` (one line).
+    """
     from grasp import scene
     from grasp.sampler import sample_grasps, select
 
@@ -176,19 +200,23 @@ def infer(cloud, task: str, obj: str, *, run_dir: str | Path | None = None, kg_s
 
 
 def write_outputs(res: Inference, out_dir: str | Path, render: bool = True) -> dict:
-    """``grasps.json`` (ranked poses, scores, task, class, model and graph), ``grasps.npy``, ``view.png``."""
+    """Write ``grasps.json`` (ranked poses, scores, task, class, model and graph), ``grasps.npy``
+    (``(K, 4, 4)``) and, with ``render``, ``view.png`` into ``out_dir`` (each file atomically).
+    Returns ``{"json": path, "npy": path[, "png": path, "renderer": backend name]}``."""
     from grasp.render import render_grasps
+    from kg.files import atomic_open, atomic_write
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    np.save(out / "grasps.npy", res.poses)
+    with atomic_open(out / "grasps.npy", "wb") as fh:
+        np.save(fh, res.poses)
     doc = {
         "task": res.task, "object_class": res.object_class, "frame": "input",
         "grasps": [{"rank": i + 1, "score": float(s), "pose": p.tolist()} for i, (p, s) in enumerate(zip(res.poses, res.scores))],
         "model": res.model, "graph": res.graph, "timings_s": {k: round(v, 4) for k, v in res.timings.items()},
         "warnings": res.warnings,
     }
-    (out / "grasps.json").write_text(json.dumps(doc, indent=1), encoding="utf-8")
+    atomic_write(out / "grasps.json", json.dumps(doc, indent=1))
     files = {"json": str(out / "grasps.json"), "npy": str(out / "grasps.npy")}
     if render:
         files["png"] = str(out / "view.png")

@@ -33,6 +33,10 @@ class DataFormatError(TogError):
     pass
 
 
+class MissingLabelsError(TogError):
+    """An object that has no grasp labels for the task asked about."""
+
+
 @dataclass(frozen=True)
 class Sample:
     """One labelled grasp-task pair."""
@@ -149,6 +153,28 @@ class TaskGraspData:
     def grasps(self, obj: str) -> np.ndarray:
         """``(G, 4, 4)`` annotated grasps of an object, by id."""
         return np.stack([self.grasp(obj, i) for i in self.grasp_ids[obj]])
+
+    def require_object(self, obj: str) -> str:
+        """``obj`` if the dataset holds it, else :class:`~kg.errors.UnknownNodeError` naming close objects."""
+        if obj not in self.synsets:
+            import difflib
+
+            from kg.errors import UnknownNodeError
+
+            raise UnknownNodeError(obj, difflib.get_close_matches(obj, self.objects, n=5, cutoff=0.4), kind="object")
+        return obj
+
+    def grasp_labels(self, obj: str, task: str) -> tuple[str, list[int | None]]:
+        """``(task name, Stage-2 label per grasp of grasp_ids[obj])``, None where a grasp has none;
+        :class:`MissingLabelsError` (with the object's valid tasks) when no grasp is labelled."""
+        self.require_object(obj)
+        t = V.task_name(task)
+        labels = [self.stage2.get((obj, g, t)) for g in self.grasp_ids[obj]]
+        if all(lab is None for lab in labels):
+            s1 = self.stage1.get((obj, t), "not labelled")
+            valid = sorted(tt for (o, tt) in self.positive_pairs() if o == obj)
+            raise MissingLabelsError(f"{obj} has no grasp labels for {t} (Stage 1: {s1}); valid tasks: " + ", ".join(valid))
+        return t, labels
 
     def positive_pairs(self) -> set[tuple[str, str]]:
         return {k for k, v in self.stage1.items() if STAGE1_LABELS[v]}

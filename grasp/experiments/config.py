@@ -4,15 +4,20 @@ from __future__ import annotations
 import hashlib
 import json
 from dataclasses import asdict, dataclass, fields
+from pathlib import Path
 
-MODELS = ("gcngrasp", "sgn", "sgn-we", "random")
+from grasp.experiments.errors import RunError
+from grasp.model.registry import MODELS
+
+CONFIG = "config.json"  # the file name inside a run folder
 SPLITS = ("instance", "class", "task")
 HELDOUT_EDGES = ("all", "train")
+_TYPES = {"str": (str,), "int": (int,), "float": (int, float), "bool": (bool,), "None": (type(None),)}
 
 
 @dataclass(frozen=True)
 class RunConfig:
-    model: str = "gcngrasp"  # gcngrasp | sgn | sgn-we | random
+    model: str = "gcngrasp"  # a name of grasp.model.registry.MODELS
     variant: str = "tasks+wordnet"  # knowledge-graph variant (kg.variants)
     split: str = "task"  # held-out setting: instance | class | task
     fold: int = 0  # which of the 4 folds is tested
@@ -32,20 +37,26 @@ class RunConfig:
     eval_points_seed: int = 12345  # resampling seed at test time (the same for every model)
 
     def validate(self) -> "RunConfig":
-        from kg.errors import TogError
-
+        """``self`` if every field is usable, else :class:`RunError` naming the first that is not."""
+        for f in fields(self):  # a config.json edited by hand may hold anything
+            allowed = tuple(t for part in f.type.split("|") for t in _TYPES[part.strip()])
+            value = getattr(self, f.name)
+            if not isinstance(value, allowed) or (isinstance(value, bool) and bool not in allowed):
+                raise RunError(f"run configuration: {f.name} must be {f.type}, got {value!r}")
         if self.model not in MODELS:
-            raise TogError(f"unknown model {self.model!r}; use one of {', '.join(MODELS)}")
+            raise RunError(f"unknown model {self.model!r}; use one of {', '.join(MODELS)}")
         if self.split not in SPLITS:
-            raise TogError(f"unknown split {self.split!r}; use one of {', '.join(SPLITS)}")
+            raise RunError(f"unknown split {self.split!r}; use one of {', '.join(SPLITS)}")
         if not 0 <= self.fold <= 3:
-            raise TogError(f"fold must be 0..3, got {self.fold}")
+            raise RunError(f"fold must be 0..3, got {self.fold}")
         if self.heldout_edges not in HELDOUT_EDGES:
-            raise TogError(f"--heldout-edges must be all or train, not {self.heldout_edges!r}")
+            raise RunError(f"--heldout-edges must be all or train, not {self.heldout_edges!r}")
         if self.optimizer not in ("adam", "sgd"):
-            raise TogError(f"--optimizer must be adam or sgd, not {self.optimizer!r}")
+            raise RunError(f"--optimizer must be adam or sgd, not {self.optimizer!r}")
         if self.epochs < 0 or self.batch_size < 1:
-            raise TogError("epochs must be >= 0 and batch size >= 1")
+            raise RunError("epochs must be >= 0 and batch size >= 1")
+        if self.lr is not None and not self.lr > 0:
+            raise RunError(f"learning rate must be positive, got {self.lr}")
         return self
 
     def to_json(self) -> dict:
@@ -56,6 +67,18 @@ class RunConfig:
         names = {f.name for f in fields(cls)}
         return cls(**{k: v for k, v in doc.items() if k in names})
 
+    @classmethod
+    def read(cls, run_dir: str | Path) -> "RunConfig":
+        """The configuration recorded in a run folder's ``config.json``; :class:`RunError` if there
+        is none or it cannot be read."""
+        path = Path(run_dir) / CONFIG
+        if not path.is_file():
+            raise RunError(f"{Path(run_dir)}: not a run folder (no {CONFIG})")
+        doc = read_json(path)
+        if not isinstance(doc, dict):
+            raise RunError(f"{path}: not a run configuration (a JSON object)")
+        return cls.from_json(doc)
+
     @property
     def digest(self) -> str:
         return hashlib.sha256(json.dumps(self.to_json(), sort_keys=True).encode()).hexdigest()[:12]
@@ -65,3 +88,14 @@ class RunConfig:
         """A folder name that says what the run is."""
         v = self.variant.replace("+", "-")
         return f"{self.model}__{v}__{self.split}__fold{self.fold}__s{self.seed}"
+
+
+def read_json(path: str | Path):
+    """The JSON document in ``path`` (a run's or a study's record); :class:`RunError` if it is
+    missing, unreadable or not JSON."""
+    try:
+        return json.loads(Path(path).read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise RunError(f"{path}: no such file") from None
+    except (UnicodeError, ValueError) as exc:
+        raise RunError(f"{path}: not readable JSON ({exc})") from None

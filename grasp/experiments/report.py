@@ -14,12 +14,13 @@ import json
 from pathlib import Path
 
 from grasp.experiments.metrics import LEVELS
+from grasp.model.registry import MODELS, table_order
+from kg.files import atomic_write
 
-MODEL_NAMES = {"random": "Random", "sgn": "SGN", "sgn-we": "SGN + word embedding", "gcngrasp": "GCNGrasp"}
-MODEL_ORDER = ("random", "sgn", "sgn-we", "gcngrasp")
 SPLIT_NAMES = {"instance": "held-out instance", "class": "held-out class", "task": "held-out task"}
 
-# The paper, Table 2 (real TaskGrasp): setting -> model -> (instance, class, task) mAP
+# The paper, Table 2 (real TaskGrasp): setting -> model -> (instance, class, task) mAP (a model the
+# paper lacks has no entry and prints "-")
 PAPER_TABLE2 = {
     "instance": {"random": (59.75, 60.28, 54.76), "sgn": (78.51, 75.08, 68.8), "sgn-we": (79.74, 77.91, 74.36),
                  "gcngrasp": (80.25, 77.94, 73.71)},
@@ -33,8 +34,17 @@ PAPER_TABLE3 = {"tasks+wordnet": (345, 989, 76.01, 76.57, 80.25), "tasks": (131,
                 "wordnet": (155, 106, 71.77, 70.00, 78.66)}
 
 
+def _ablated(model: str) -> bool:
+    """The model whose graph variants are compared (Table 3): GCNGrasp."""
+    return model in MODELS and MODELS[model].graph_ablation
+
+
+def _seed_averaged(model: str) -> bool:
+    return model in MODELS and MODELS[model].seed_averaged
+
+
 def _default_variant(results: list[dict]) -> str:
-    variants = [r["variant"] for r in results if r["model"] == "gcngrasp"]
+    variants = [r["variant"] for r in results if _ablated(r["model"])]
     return "tasks+wordnet" if "tasks+wordnet" in variants else (variants[0] if variants else "tasks+wordnet")
 
 
@@ -42,16 +52,16 @@ def table2(results: list[dict]) -> list[dict]:
     dv = _default_variant(results)
     rows = []
     for split in ("instance", "class", "task"):
-        for model in MODEL_ORDER:
+        for model in table_order():
             r = next((x for x in results if x["model"] == model and x["split"] == split and
-                      (model != "gcngrasp" or x["variant"] == dv)), None)
+                      (not _ablated(model) or x["variant"] == dv)), None)
             if r is None:
                 continue
-            row = {"setting": split, "model": MODEL_NAMES[model]}
+            row = {"setting": split, "model": MODELS[model].title}
             for level in LEVELS:
                 row[level] = r[level]["mAP"]
-                row[f"{level}_spread"] = r[level]["spread_seeds"] if model == "random" else r[level]["spread_folds"]
-            row["paper"] = PAPER_TABLE2[split][model]
+                row[f"{level}_spread"] = r[level]["spread_seeds"] if _seed_averaged(model) else r[level]["spread_folds"]
+            row["paper"] = PAPER_TABLE2[split].get(model, (None, None, None))
             rows.append(row)
     return rows
 
@@ -59,7 +69,7 @@ def table2(results: list[dict]) -> list[dict]:
 def table3(results: list[dict]) -> list[dict]:
     rows = []
     for r in results:
-        if r["model"] != "gcngrasp":
+        if not _ablated(r["model"]):
             continue
         row = next((x for x in rows if x["variant"] == r["variant"]), None)
         if row is None:
@@ -78,7 +88,7 @@ def _f(x) -> str:
 
 def markdown(results_doc: dict, label: str) -> str:
     res = results_doc["results"]
-    out = [f"Results on {label}. Mean over folds (Random: over {len({s for r in res if r['model'] == 'random' for s in r['seeds']}) or 0} seeds), "
+    out = [f"Results on {label}. Mean over folds (Random: over {len({s for r in res if _seed_averaged(r['model']) for s in r['seeds']}) or 0} seeds), "
            "± spread (std over folds; Random: over seeds). `*` marks the held-out metric. "
            "Paper = the CoRL 2020 paper on the real TaskGrasp, for reference only.", ""]
     t2 = table2(res)
@@ -135,8 +145,8 @@ def bar_chart(results: list[dict], level: str, out: Path, split: str | None = No
 
     dv = _default_variant(results)
     split = split or ("task" if any(r["split"] == "task" for r in results) else results[0]["split"])
-    model = next((r for r in results if r["model"] == "gcngrasp" and r["variant"] == dv and r["split"] == split), None)
-    rand = next((r for r in results if r["model"] == "random" and r["split"] == split), None)
+    model = next((r for r in results if _ablated(r["model"]) and r["variant"] == dv and r["split"] == split), None)
+    rand = next((r for r in results if _seed_averaged(r["model"]) and r["split"] == split), None)
     if model is None:
         return None
     cats = sorted(model["ap"][level], key=lambda k: -model["ap"][level][k])
@@ -169,11 +179,11 @@ def write_report(study_dir: str | Path, out_md: str | Path | None = None) -> dic
     data = doc["results"][0]["data"]
     label = "the embedded procedural TaskGrasp (synthetic; not the paper's data)" if "procedural" in data else f"the dataset at {data['root']}"
     md = markdown(doc, label)
-    (Path(out_md) if out_md else study_dir / "results.md").write_text(md, encoding="utf-8")
-    (study_dir / "table2.csv").write_text(csv_text(table2(doc["results"])), encoding="utf-8")
-    (study_dir / "table3.csv").write_text(csv_text(table3(doc["results"])), encoding="utf-8")
-    (study_dir / "tables.json").write_text(json.dumps({"label": label, "table2": table2(doc["results"]),
-                                                       "table3": table3(doc["results"])}, indent=2), encoding="utf-8")
+    atomic_write(Path(out_md) if out_md else study_dir / "results.md", md)
+    atomic_write(study_dir / "table2.csv", csv_text(table2(doc["results"])))
+    atomic_write(study_dir / "table3.csv", csv_text(table3(doc["results"])))
+    atomic_write(study_dir / "tables.json", json.dumps({"label": label, "table2": table2(doc["results"]),
+                                                         "table3": table3(doc["results"])}, indent=2))
     charts = [bar_chart(doc["results"], "task", study_dir / "ap_per_task.png"),
               bar_chart(doc["results"], "class", study_dir / "ap_per_class.png")]
     return {"markdown": md, "charts": [str(c) for c in charts if c]}

@@ -66,7 +66,7 @@ class Inputs:
             items = [_subset(it, tasks_per_grasp, sd) for it, sd in zip(items, seeds)]
         pts = []
         for it, sd in zip(items, seeds):
-            if self.model.kind == "random":  # scores ignore the shape: skip the encoding
+            if not self.model.reads_points:  # scores ignore the shape (Random): skip the encoding
                 pts.append(torch.zeros(1, 1, 4))
                 continue
             p = encode(self.data.cloud(it.obj), self.grasp(it.obj, it.grasp_id), self.n_points, sd).points  # (1, n+7, 4)

@@ -5,15 +5,16 @@ never redone: a study that is killed and started again continues with the first 
 """
 from __future__ import annotations
 
-import json
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
-from grasp.experiments.config import RunConfig
+from grasp.experiments.config import RunConfig, read_json
 from grasp.experiments.metrics import LEVELS, summary
 from grasp.experiments.train import read_predictions, run, write_json
+from grasp.model.registry import default_study
+from grasp.model.registry import get as model_info
 
 RANDOM_SEEDS = 5  # the Random baseline is the mean over this many seeds (the paper)
 HELD_LEVEL = {"instance": "instance", "class": "class", "task": "task"}
@@ -21,8 +22,9 @@ HELD_LEVEL = {"instance": "instance", "class": "class", "task": "task"}
 
 @dataclass(frozen=True)
 class StudyConfig:
-    models: tuple[str, ...] = ("gcngrasp", "sgn", "sgn-we", "random")
-    variants: tuple[str, ...] = ("tasks+wordnet", "tasks", "wordnet")  # the first is every model's graph
+    models: tuple[str, ...] = default_study()  # names of grasp.model.registry.MODELS
+    # graph variants: models with graph_ablation (GCNGrasp) run on each, the others on the first
+    variants: tuple[str, ...] = ("tasks+wordnet", "tasks", "wordnet")
     splits: tuple[str, ...] = ("task",)
     folds: tuple[int, ...] = (0, 1, 2, 3)
     run: RunConfig = field(default_factory=RunConfig)  # everything else of each run
@@ -31,12 +33,13 @@ class StudyConfig:
         runs = []
         for split in self.splits:
             for model in self.models:
-                variants = self.variants if model == "gcngrasp" else self.variants[:1]
-                seeds = range(RANDOM_SEEDS) if model == "random" else [self.run.seed]
+                info = model_info(model)
+                variants = self.variants if info.graph_ablation else self.variants[:1]
+                seeds = range(RANDOM_SEEDS) if info.seed_averaged else [self.run.seed]
                 for variant in variants:
                     for fold in self.folds:
                         for seed in seeds:
-                            runs.append(replace(self.run, model=model, variant=variant, split=split, fold=fold,
+                            runs.append(replace(self.run, model=info.name, variant=variant, split=split, fold=fold,
                                                 seed=seed).validate())
         return runs
 
@@ -75,7 +78,7 @@ def aggregate(out: str | Path) -> dict:
     groups: dict[tuple, dict[int, list]] = {}
     meta: dict[tuple, dict] = {}
     for mpath in sorted((out / "runs").glob("*/metrics.json")):
-        doc = json.loads(mpath.read_text())
+        doc = read_json(mpath)
         c = RunConfig.from_json(doc["config"])
         key = (c.model, c.variant, c.split)
         groups.setdefault(key, {}).setdefault(c.seed, []).append((c.fold, mpath.parent / "predictions.tsv", doc))

@@ -8,13 +8,13 @@ Run folder::
     metrics.json       per-run mAPs and the record of every input (data, graph, code, libraries)
 
 A run killed at any point restarts from its last checkpoint and ends with the same model as an
-uninterrupted run (all randomness is seeded per epoch and per sample). Checkpoints are loaded
-with ``torch.load(weights_only=True)``: they are never unpickled as arbitrary objects.
+uninterrupted run (all randomness is seeded per epoch and per sample). Building the model and
+saving / loading checkpoints live in :mod:`grasp.experiments.checkpoint` (shared with inference);
+every file of the folder is written atomically.
 """
 from __future__ import annotations
 
 import json
-import os
 import platform
 import subprocess
 import time
@@ -25,33 +25,19 @@ import torch
 from grasp import hold
 from grasp.data.taskgrasp import Sample, TaskGraspData
 from grasp.experiments import distributed
-from grasp.experiments.config import RunConfig
+from grasp.experiments.checkpoint import CHECKPOINT, build, load_checkpoint, save_checkpoint
+from grasp.experiments.config import CONFIG, RunConfig, read_json
+from grasp.experiments.errors import RunError
 from grasp.experiments.metrics import summary
 from grasp.experiments.samples import Inputs, epoch_order, group_items, sample_seed
+from grasp.model.registry import get as model_info
 from kg.errors import TogError
-
-
-class RunError(TogError):
-    pass
+from kg.files import atomic_write
 
 
 def write_json(path: Path, doc) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(json.dumps(doc, indent=2, default=str), encoding="utf-8")
-    os.replace(tmp, path)
-
-
-def save_checkpoint(path: Path, state: dict) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    torch.save(state, tmp)
-    os.replace(tmp, path)
-
-
-def load_checkpoint(path: Path) -> dict:
-    try:
-        return torch.load(path, map_location="cpu", weights_only=True)
-    except Exception as exc:  # a foreign or corrupt file
-        raise RunError(f"{path}: not a readable tog checkpoint ({type(exc).__name__}: {str(exc).splitlines()[0]})") from None
+    """``doc`` as indented JSON, written atomically."""
+    atomic_write(path, json.dumps(doc, indent=2, default=str))
 
 
 def git_commit() -> str | None:
@@ -100,8 +86,7 @@ def build_graph(cfg: RunConfig, data: TaskGraspData, fold: dict[str, list[Sample
     """The adjacency the model sees; with ``heldout_edges="train"`` the Used-For edges of the
     held-out classes (class split) or tasks (task split) are removed first."""
     import kg
-    from kg.backends.networkx_backend import NetworkxBackend
-    from kg.graph import KnowledgeGraph
+    from kg.adjacency import adjacency
 
     g = kg.open(cfg.kg)
     if "instances" in cfg.variant:
@@ -116,9 +101,7 @@ def build_graph(cfg: RunConfig, data: TaskGraspData, fold: dict[str, list[Sample
                                              (cfg.split == "task" and e.tail in held)):
                 del view.edges[key]
                 removed += 1
-    mem = KnowledgeGraph(NetworkxBackend())
-    mem.replace(view)
-    return mem.adjacency(cfg.variant, cfg.min_score), removed
+    return adjacency(view, cfg.variant, cfg.min_score), removed
 
 
 def missing_from_graph(adj, data: TaskGraspData, samples: list[Sample]) -> list[str]:
@@ -127,25 +110,10 @@ def missing_from_graph(adj, data: TaskGraspData, samples: list[Sample]) -> list[
     return sorted(need - names)
 
 
-# ---------------------------------------------------------------- model
-
-def build(cfg: RunConfig, adj, seed: int):
-    from grasp.model import build_model, preset, text_embeddings
-
-    mcfg = preset(cfg.preset)
-    if cfg.lr is not None:
-        mcfg = mcfg.with_(lr=cfg.lr)
-    torch.manual_seed(seed)
-    emb = text_embeddings(adj) if cfg.model in ("gcngrasp", "sgn-we") else None
-    return build_model(cfg.model, mcfg, adj, emb, seed=seed), mcfg
-
-
 # ---------------------------------------------------------------- the run
 
 def run(cfg: RunConfig, out: str | Path, *, progress: bool = True, data: TaskGraspData | None = None) -> dict:
     """Train (or resume) and evaluate one run; returns its metrics document."""
-    from tqdm import tqdm
-
     from grasp.data import procedural, splits
 
     cfg.validate()
@@ -153,15 +121,15 @@ def run(cfg: RunConfig, out: str | Path, *, progress: bool = True, data: TaskGra
     world = distributed.init()
     try:
         out.mkdir(parents=True, exist_ok=True)
-        cfg_path = out / "config.json"
+        cfg_path = out / CONFIG
         if cfg_path.is_file():
-            old = RunConfig.from_json(json.loads(cfg_path.read_text()))
+            old = RunConfig.read(out)
             if old != cfg:
                 raise RunError(f"{out} holds a different run ({old.name}); use another folder")
         elif world.main:
             write_json(cfg_path, cfg.to_json())
         if (out / "metrics.json").is_file():
-            return json.loads((out / "metrics.json").read_text())
+            return read_json(out / "metrics.json")
 
         data = data or procedural.ensure(cfg.data, progress=progress and world.main)
         try:
@@ -174,13 +142,13 @@ def run(cfg: RunConfig, out: str | Path, *, progress: bool = True, data: TaskGra
         if gone:
             raise RunError(f"graph variant {cfg.variant!r} lacks {', '.join(gone[:5])} (needed by the data); "
                            "add them with `tog kg add-class` / `add-task`")
-        model, mcfg = build(cfg, adj, cfg.seed)
+        model, mcfg = build(cfg, adj)
         model.to(world.device)
         inputs = Inputs(data, model, mcfg.encoder.num_points)
         train = fold["train"]
         t0 = time.time()
         epochs_done = 0
-        if cfg.model != "random" and cfg.epochs > 0:
+        if model_info(cfg.model).trainable and cfg.epochs > 0:
             epochs_done = _train(cfg, model, inputs, train, out, world, progress)
         train_s = time.time() - t0
         if not world.main:
@@ -216,7 +184,7 @@ def _train(cfg: RunConfig, model, inputs: Inputs, train_samples: list[Sample], o
     from tqdm import tqdm
 
     train = group_items(train_samples)
-    ckpt = out / "checkpoint.pt"
+    ckpt = out / CHECKPOINT
     trainable = model
     if world.size > 1:
         distributed.convert_batchnorm(model)
@@ -307,14 +275,20 @@ def evaluate(cfg: RunConfig, model, inputs: Inputs, test: list[Sample], progress
 def _write_predictions(path: Path, rows: list[dict]) -> None:
     lines = ["obj\tgrasp\ttask\tsynset\tlabel\tscore"]
     lines += [f"{r['obj']}\t{r['grasp']}\t{r['task']}\t{r['synset']}\t{r['label']}\t{r['score']:.6f}" for r in rows]
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text("\n".join(lines) + "\n", encoding="utf-8")
-    os.replace(tmp, path)
+    atomic_write(path, "\n".join(lines) + "\n")
 
 
 def read_predictions(path: Path) -> list[dict]:
+    """The rows written by a run's evaluation (``predictions.tsv``); :class:`RunError` if malformed."""
     rows = []
-    for line in path.read_text(encoding="utf-8").splitlines()[1:]:
-        o, g, t, syn, lab, sc = line.split("\t")
-        rows.append({"obj": o, "grasp": int(g), "task": t, "synset": syn, "label": int(lab), "score": float(sc)})
+    try:
+        lines = Path(path).read_text(encoding="utf-8").splitlines()
+    except FileNotFoundError:
+        raise RunError(f"{path}: no such file (the run has not been evaluated)") from None
+    for n, line in enumerate(lines[1:], 2):
+        try:
+            o, g, t, syn, lab, sc = line.split("\t")
+            rows.append({"obj": o, "grasp": int(g), "task": t, "synset": syn, "label": int(lab), "score": float(sc)})
+        except ValueError:
+            raise RunError(f"{path}:{n}: expected obj, grasp, task, synset, label, score; got {line!r}") from None
     return rows

@@ -29,10 +29,38 @@ from .inputs import encode
 _KINDS = {"task": "task", "class": "object class"}
 
 
-class GraspModel(nn.Module):
-    """Base class. Subclasses implement ``forward(points, task_idx, class_idx) -> logits``."""
+def node_table(adjacency, node_embeddings: torch.Tensor | None) -> torch.Tensor:
+    """``node_embeddings`` (V, D), or when None the cached text embeddings of the node labels."""
+    if node_embeddings is None:
+        from .embeddings import text_embeddings
 
-    kind = "base"
+        return text_embeddings(adjacency)
+    return node_embeddings
+
+
+class GraspModel(nn.Module):
+    """Base class. Subclasses implement ``forward(points, task_idx, class_idx) -> logits``.
+
+    :attr:`kind` is the model's name, read from :data:`grasp.model.registry.MODELS` (the one
+    place it is spelled); ``reads_points`` is False for a model whose scores ignore the inputs'
+    points (a trainer may then skip encoding them).
+    """
+
+    reads_points = True
+
+    @property
+    def kind(self) -> str:
+        """The name :data:`~grasp.model.registry.MODELS` registers this class under (``sgn-we``)."""
+        from .registry import name_of
+
+        return name_of(type(self))
+
+    @classmethod
+    def build(cls, cfg: GCNGraspConfig, adjacency, node_embeddings: torch.Tensor | None = None,
+              seed: int = 0) -> "GraspModel":
+        """The one constructor call :func:`grasp.model.build_model` makes; a model that takes text
+        embeddings or a seed overrides it."""
+        return cls(cfg, adjacency)
 
     def __init__(self, cfg: GCNGraspConfig, adjacency):
         super().__init__()
@@ -52,8 +80,9 @@ class GraspModel(nn.Module):
                 f"checkpoint was trained on graph {state.get('variant')!r} "
                 f"(digest {str(state.get('digest'))[:12]}), this model uses {self.graph_variant!r} "
                 f"(digest {self.graph_digest[:12]})")
-        if state.get("kind", self.kind) != self.kind:
-            raise GraphMismatchError(f"checkpoint holds a {state.get('kind')} model, not {self.kind}")
+        kind = str(state.get("kind", self.kind)).replace("_", "-")  # checkpoints of before the registry: sgn_we
+        if kind != self.kind:
+            raise GraphMismatchError(f"checkpoint holds a {kind} model, not {self.kind}")
 
     # ---- names -> node indices ------------------------------------------------------------------
     def resolve(self, name: str, node_type: str) -> int:

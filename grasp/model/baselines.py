@@ -15,7 +15,7 @@ from __future__ import annotations
 import torch
 import torch.nn as nn
 
-from .base import GraspModel
+from .base import GraspModel, node_table
 from .config import GCNGraspConfig
 from .embeddings import NodeTable
 from .errors import ConfigError
@@ -32,7 +32,6 @@ class SGN(GraspModel):
         points: (B, N, 4), task_idx: (B,), class_idx: (B,) -> logits (B,)
     """
 
-    kind = "sgn"
 
     def __init__(self, cfg: GCNGraspConfig, adjacency, shape_dim: int = SHAPE_DIM):
         super().__init__(cfg, adjacency)
@@ -56,7 +55,10 @@ class SGNWordEmbedding(SGN):
         node_embeddings: (V, Dw) table in ``adjacency`` node order.
     """
 
-    kind = "sgn_we"
+
+    @classmethod
+    def build(cls, cfg, adjacency, node_embeddings=None, seed: int = 0) -> "SGNWordEmbedding":
+        return cls(cfg, adjacency, node_table(adjacency, node_embeddings))
 
     def __init__(self, cfg: GCNGraspConfig, adjacency, node_embeddings: torch.Tensor,
                  shape_dim: int | None = None):
@@ -82,7 +84,11 @@ class RandomScorer(GraspModel):
     ``reseed(seed)`` restarts the stream.
     """
 
-    kind = "random"
+    reads_points = False
+
+    @classmethod
+    def build(cls, cfg, adjacency, node_embeddings=None, seed: int = 0) -> "RandomScorer":
+        return cls(cfg, adjacency, seed)
 
     def __init__(self, cfg: GCNGraspConfig, adjacency, seed: int = 0):
         super().__init__(cfg, adjacency)
@@ -100,31 +106,3 @@ class RandomScorer(GraspModel):
     def forward_grouped(self, points, group, task_idx, class_idx) -> torch.Tensor:
         u = torch.rand(group.shape[0], generator=self.generator).clamp_(1e-7, 1 - 1e-7)  # (B,)
         return torch.logit(u).to(points.device)
-
-
-MODELS = {"gcngrasp": "GCNGrasp", "sgn": "SGN", "sgn_we": "SGN + word embedding", "random": "Random"}
-
-
-def build_model(kind: str, cfg: GCNGraspConfig, adjacency, node_embeddings: torch.Tensor | None = None,
-                seed: int = 0) -> GraspModel:
-    """One entry point for trainers: ``kind`` in :data:`MODELS`.
-
-    ``node_embeddings`` (V, D) is required by ``gcngrasp`` and ``sgn_we``; when None they are
-    computed (and cached) with the shipped text model.
-    """
-    from .gcngrasp import GCNGrasp
-
-    kind = kind.replace("-", "_").lower()  # the CLI spells it sgn-we
-    if kind not in MODELS:
-        raise ConfigError(f"unknown model {kind!r}; choose one of: {', '.join(MODELS)}")
-    if kind == "random":
-        return RandomScorer(cfg, adjacency, seed)
-    if kind == "sgn":
-        return SGN(cfg, adjacency)
-    if node_embeddings is None:
-        from .embeddings import text_embeddings
-
-        node_embeddings = text_embeddings(adjacency)
-    if kind == "sgn_we":
-        return SGNWordEmbedding(cfg, adjacency, node_embeddings)
-    return GCNGrasp(cfg, adjacency, node_embeddings)

@@ -10,7 +10,7 @@ from __future__ import annotations
 import torch
 import torch.nn as nn
 
-from .base import GraspModel
+from .base import GraspModel, node_table
 from .config import GCNGraspConfig
 from .embeddings import NodeTable
 from .errors import ConfigError
@@ -44,7 +44,10 @@ class GCNGrasp(GraspModel):
         points: (B, N, 4), task_idx: (B,), class_idx: (B,) -> logits (B,)
     """
 
-    kind = "gcngrasp"
+
+    @classmethod
+    def build(cls, cfg, adjacency, node_embeddings=None, seed: int = 0) -> "GCNGrasp":
+        return cls(cfg, adjacency, node_table(adjacency, node_embeddings))
 
     def __init__(self, cfg: GCNGraspConfig, adjacency, node_embeddings: torch.Tensor):
         super().__init__(cfg, adjacency)

@@ -11,8 +11,10 @@ import numpy as np
 import pytest
 import torch
 
+from grasp.experiments.checkpoint import load_checkpoint
 from grasp.experiments.config import RunConfig
-from grasp.experiments.train import RunError, load_checkpoint, read_predictions, run
+from grasp.experiments.errors import RunError
+from grasp.experiments.train import read_predictions, run
 from tests.data.conftest import write_miniature
 from tests.helpers import HeldJob
 
@@ -71,6 +73,18 @@ def test_checkpoints_are_loaded_safely(tmp_path):
     bad.write_bytes(pickle.dumps(os.system))
     with pytest.raises(RunError, match="not a readable tog checkpoint"):
         load_checkpoint(bad)
+
+
+def test_a_failed_checkpoint_write_leaves_the_last_one(tmp_path):
+    from grasp.experiments.checkpoint import save_checkpoint
+
+    path = tmp_path / "checkpoint.pt"
+    save_checkpoint(path, {"model": {"w": torch.ones(3)}, "epoch": 1})
+    with pytest.raises(Exception):
+        save_checkpoint(path, {"model": {"w": torch.zeros(3)}, "epoch": 2, "bad": lambda: None})  # cannot be pickled
+    state = load_checkpoint(path)
+    assert state["epoch"] == 1 and torch.equal(state["model"]["w"], torch.ones(3))
+    assert [p.name for p in tmp_path.iterdir()] == ["checkpoint.pt"]  # no temporary file left
 
 
 def _train_cmd(mini, out, extra=()):

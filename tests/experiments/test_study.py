@@ -13,6 +13,7 @@ from grasp.experiments.config import RunConfig
 from grasp.experiments.report import write_report
 from grasp.experiments.study import RANDOM_SEEDS, StudyConfig, run_study
 from tests.data.conftest import write_miniature
+from kg.files import TMP_MARK
 from tests.helpers import HeldJob
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -67,4 +68,4 @@ def test_killed_study_resumes_without_redoing_finished_runs(mini, tmp_path):
     assert "Table 2, held-out instance" in r.stdout
     assert len(list(out.glob("runs/*/metrics.json"))) == 4 + 4 * RANDOM_SEEDS
     assert all(p.stat().st_mtime_ns == m for p, m in done.items())  # finished runs were not redone
-    assert not list(out.glob("runs/*/.*.tmp"))  # no half-written file left behind
+    assert not list(out.glob(f"runs/*/.*{TMP_MARK}*"))  # no half-written file left behind

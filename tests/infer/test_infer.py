@@ -101,3 +101,17 @@ def test_an_added_class_works_without_retraining(trained, tmp_path):
     assert r.returncode == 0, r.stderr[-2000:]
     doc = json.loads((tmp_path / "out" / "grasps.json").read_text())
     assert doc["object_class"] == "beaker.n.02" and doc["graph"]["nodes"] == 156
+
+
+def test_loading_and_scoring_leave_autograd_on_and_training_unimported(trained):
+    """Inference builds and loads the run's model without importing training or switching autograd off."""
+    code = (
+        "import sys, numpy as np, torch\n"
+        "from grasp.infer import load_model\n"
+        "model, cfg, adj, g = load_model(sys.argv[1])\n"
+        "s = model.score(np.random.default_rng(0).normal(size=(300, 3)) * 0.05, np.eye(4)[None], 'pour', 'mug')\n"
+        "print(torch.is_grad_enabled(), 'grasp.experiments.train' in sys.modules, s.shape, model.training)\n"
+    )
+    r = subprocess.run([sys.executable, "-c", code, str(trained)], cwd=ROOT, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert r.stdout.split() == ["True", "False", "(1,)", "False"], r.stdout

@@ -1,48 +1,20 @@
-"""``tog kg ...``: query, export and initialise the knowledge graph.
+"""``tog kg stats | affords | used-for | show | ancestors | descendants | neighbours | export | sparql``.
 
-Imports only the knowledge layer (no torch, no open3d) so that queries start fast.
+The commands that read the graph. Imports only the knowledge layer (no torch, no open3d) so that
+queries start fast.
 """
 from __future__ import annotations
 
 import click
 
-from cli.common import emit_json, handle_errors, json_option
-
-variant_option = click.option("--variant", default=None, metavar="VARIANT",
-                              help="Graph variant: tokens tasks, wordnet, generated, instances joined by '+' "
-                                   "(default for stats: tasks+wordnet; for queries: everything).")
-min_score_option = click.option("--min-score", type=click.FloatRange(0, 1), default=0.0, show_default=True,
-                                help="Keep generated edges with at least this score.")
-instances_option = click.option("--instances", "instances_dir", type=click.Path(file_okay=False), default=None,
-                                metavar="DATA_DIR", help="Attach the object instances of a TaskGrasp dataset.")
+from cli.common import emit_json, handle_errors
+from cli.kg.group import instances_option, query_variant, query_variant_option
+from cli.options import json_option, min_score_option, open_kg
 
 
-def open_kg(ctx: click.Context, instances_dir: str | None = None, **options):
-    """The knowledge graph named by the global ``--kg`` option."""
-    import kg
-
-    obj = ctx.find_root().obj or {}
-    opts = dict(obj.get("kg_options", {}))
-    opts.update(options)
-    return kg.open(obj.get("kg_spec"), instances=instances_dir, **opts)
-
-
-def query_variant(variant: str | None, instances_dir: str | None) -> str:
-    from kg.variants import ALL
-
-    if variant is None:
-        return ALL
-    return variant + "+instances" if instances_dir and "instances" not in variant else variant
-
-
-@click.group()
-def kg() -> None:
-    """Query and edit the knowledge graph (object classes, hypernyms, tasks)."""
-
-
-@kg.command()
-@variant_option
-@min_score_option
+@click.command()
+@query_variant_option
+@min_score_option()
 @instances_option
 @json_option
 @click.pass_context
@@ -63,11 +35,11 @@ def stats(ctx, variant, min_score, instances_dir, as_json):
     click.echo("  sources: " + ", ".join(f"{k} {v}" for k, v in s["edges_by_source"].items()))
 
 
-@kg.command()
+@click.command()
 @click.argument("name")
 @click.option("--explain", is_flag=True, help="Show the edge or Is-A path behind each task.")
-@variant_option
-@min_score_option
+@query_variant_option
+@min_score_option()
 @json_option
 @click.pass_context
 @handle_errors
@@ -94,10 +66,10 @@ def affords(ctx, name, explain, variant, min_score, as_json):
             click.echo(f"{a.label:<12} {a.score:.2f}  via {' -> '.join(top['path'])} -used_for-> {a.task}{more}")
 
 
-@kg.command("used-for")
+@click.command("used-for")
 @click.argument("task")
-@variant_option
-@min_score_option
+@query_variant_option
+@min_score_option()
 @json_option
 @click.pass_context
 @handle_errors
@@ -110,7 +82,7 @@ def used_for(ctx, task, variant, min_score, as_json):
     click.echo("\n".join(dict.fromkeys(e.head for e in edges)))
 
 
-@kg.command()
+@click.command()
 @click.argument("name")
 @json_option
 @click.pass_context
@@ -140,16 +112,16 @@ def _listing(method: str, help_text: str):
         click.echo("\n".join(names))
 
     command.__doc__ = help_text
-    return kg.command(method)(command)
+    return click.command(method)(command)
 
 
-_listing("ancestors", "Hypernyms above NAME (transitively).")
-_listing("descendants", "Classes and concepts below NAME (transitively).")
+ancestors = _listing("ancestors", "Hypernyms above NAME (transitively).")
+descendants = _listing("descendants", "Classes and concepts below NAME (transitively).")
 
 
-@kg.command()
+@click.command()
 @click.argument("name")
-@variant_option
+@query_variant_option
 @json_option
 @click.pass_context
 @handle_errors
@@ -164,7 +136,7 @@ def neighbours(ctx, name, variant, as_json):
         click.echo(f"{arrow:<16}{r['node']}  [{r['source']}]")
 
 
-@kg.command()
+@click.command()
 @click.option("--format", "fmt", type=click.Choice(["ttl", "nt", "trig", "nq", "jsonld", "graphml", "json"]),
               default="ttl", show_default=True)
 @click.option("-o", "--output", type=click.Path(dir_okay=False), default=None, help="File to write (default stdout).")
@@ -180,7 +152,7 @@ def export(ctx, fmt, output):
         click.echo(f"wrote {output}", err=True)
 
 
-@kg.command()
+@click.command()
 @click.argument("query")
 @json_option
 @click.pass_context
@@ -200,32 +172,3 @@ def sparql(ctx, query, as_json):
         click.echo("\t".join(res.vars))
         for row in res.rows:
             click.echo("\t".join("" if t is None else str(t) for t in row))
-
-
-@kg.command()
-@click.option("--from", "source", type=click.Path(dir_okay=False, exists=True), default=None,
-              help="Ontology file to copy (default: the shipped TaskGrasp ontology).")
-@click.option("--force", is_flag=True, help="Replace a graph the store already holds.")
-@click.pass_context
-@handle_errors
-def init(ctx, source, force):
-    """Copy the shipped ontology (or --from FILE) into the store named by --kg."""
-    from kg.cache import read_ontology
-    from kg.errors import TogError
-    from ontologies import SHIPPED
-
-    spec = (ctx.find_root().obj or {}).get("kg_spec")
-    if not spec:
-        raise TogError("name the store to initialise: tog --kg oxigraph:DIR|FILE.ttl|http://... kg init")
-    data = read_ontology(source or SHIPPED)
-    g = open_kg(ctx, create=True)
-    with g:
-        if not g.backend.is_empty() and not force:
-            raise TogError(f"{g.backend.describe()} already holds a graph; use --force to replace it")
-        g.replace(data)
-        n = len(data.nodes)
-        e = len(data.edges)
-        click.echo(f"initialised {g.backend.describe()}: {n} nodes, {e} edges from {source or SHIPPED.name}")
-
-
-from cli import kg_edit as _kg_edit  # noqa: E402,F401  (registers the editing commands on `kg`)

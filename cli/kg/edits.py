@@ -1,6 +1,7 @@
-"""``tog kg add-class | add-task | link | unlink | remove-* | validate | diff | suggest | import-edges``.
+"""``tog kg init | add-class | add-task | link | unlink | remove-* | validate | diff | suggest | import-edges``.
 
-Every edit is computed by :mod:`kg.edit` as one change and stored atomically by the backend.
+The commands that fill or change the graph (and check it). Every edit is computed by
+:mod:`kg.edit` as one change and stored atomically by the backend.
 """
 from __future__ import annotations
 
@@ -8,8 +9,8 @@ import sys
 
 import click
 
-from cli.common import emit_json, handle_errors, json_option
-from cli.kg import kg, open_kg
+from cli.common import emit_json, handle_errors
+from cli.options import json_option, kg_spec, min_score_option, open_kg
 
 
 def _report(cs, as_json: bool, verb: str) -> None:
@@ -29,6 +30,31 @@ def _report(cs, as_json: bool, verb: str) -> None:
         click.echo(f"  - {e[0]} -{e[1]}-> {e[2]}  [{e[3]}]")
 
 
+@click.command()
+@click.option("--from", "source", type=click.Path(dir_okay=False, exists=True), default=None,
+              help="Ontology file to copy (default: the shipped TaskGrasp ontology).")
+@click.option("--force", is_flag=True, help="Replace a graph the store already holds.")
+@click.pass_context
+@handle_errors
+def init(ctx, source, force):
+    """Copy the shipped ontology (or --from FILE) into the store named by --kg."""
+    from kg.cache import read_ontology
+    from kg.errors import TogError
+    from ontologies import SHIPPED
+
+    if not kg_spec(ctx):
+        raise TogError("name the store to initialise: tog --kg oxigraph:DIR|FILE.ttl|http://... kg init")
+    data = read_ontology(source or SHIPPED)
+    g = open_kg(ctx, create=True)
+    with g:
+        if not g.backend.is_empty() and not force:
+            raise TogError(f"{g.backend.describe()} already holds a graph; use --force to replace it")
+        g.replace(data)
+        n = len(data.nodes)
+        e = len(data.edges)
+        click.echo(f"initialised {g.backend.describe()}: {n} nodes, {e} edges from {source or SHIPPED.name}")
+
+
 def _edit(ctx, make_change, as_json: bool, verb: str) -> None:
     """Open the graph, check it can be written, compute ``make_change(graph)``, apply it atomically."""
     with open_kg(ctx) as g:
@@ -38,7 +64,7 @@ def _edit(ctx, make_change, as_json: bool, verb: str) -> None:
     _report(cs, as_json, verb)
 
 
-@kg.command("add-class")
+@click.command("add-class")
 @click.argument("synset")
 @click.option("--label", default=None, help="Label to use instead of the lemma.")
 @json_option
@@ -51,7 +77,7 @@ def add_class(ctx, synset, label, as_json):
     _edit(ctx, lambda g: edit.add_class(g.data(), synset, label), as_json, "added class")
 
 
-@kg.command("add-task")
+@click.command("add-task")
 @click.argument("name")
 @click.option("--like", default=None, metavar="TASK", help="Copy the Used-For edges of an existing task.")
 @click.option("--label", default=None)
@@ -80,14 +106,14 @@ def _used_for_edit(name: str, verb: str, help_text: str):
         _edit(ctx, lambda g: change(g.data(), g.resolve(cls, ("class", "concept")), task), as_json, verb)
 
     command.__doc__ = help_text
-    return kg.command(name)(command)
+    return click.command(name)(command)
 
 
-_used_for_edit("link", "linked", "Add a Used-For edge CLASS -> TASK (source: user edit).")
-_used_for_edit("unlink", "unlinked", "Remove the Used-For edges CLASS -> TASK (every source).")
+link = _used_for_edit("link", "linked", "Add a Used-For edge CLASS -> TASK (source: user edit).")
+unlink = _used_for_edit("unlink", "unlinked", "Remove the Used-For edges CLASS -> TASK (every source).")
 
 
-@kg.command("remove-class")
+@click.command("remove-class")
 @click.argument("cls", metavar="CLASS")
 @json_option
 @click.pass_context
@@ -99,7 +125,7 @@ def remove_class(ctx, cls, as_json):
     _edit(ctx, lambda g: edit.remove_class(g.data(), g.resolve(cls, ("class", "concept"))), as_json, "removed class")
 
 
-@kg.command("remove-task")
+@click.command("remove-task")
 @click.argument("task")
 @json_option
 @click.pass_context
@@ -111,7 +137,7 @@ def remove_task(ctx, task, as_json):
     _edit(ctx, lambda g: edit.remove_task(g.data(), g.resolve(task, ("task",))), as_json, "removed task")
 
 
-@kg.command()
+@click.command()
 @json_option
 @click.pass_context
 @handle_errors
@@ -133,7 +159,7 @@ def validate(ctx, as_json):
         sys.exit(1)
 
 
-@kg.command()
+@click.command()
 @click.argument("a", metavar="SPEC_A")
 @click.argument("b", metavar="SPEC_B")
 @json_option
@@ -160,11 +186,11 @@ def diff(a, b, as_json):
         click.echo("no difference")
 
 
-@kg.command()
+@click.command()
 @click.argument("cls", metavar="[CLASS]", required=False)
 @click.option("--task", default=None, help="Suggest classes for this task instead.")
 @click.option("--top-k", type=click.IntRange(1), default=10, show_default=True)
-@click.option("--min-score", type=click.FloatRange(0, 1), default=0.0, show_default=True)
+@min_score_option("Propose only edges scored at least this.")
 @click.option("--method", type=click.Choice(["embedding", "wordnet", "both"]), default="both", show_default=True)
 @click.option("--accept", is_flag=True, help="Store the suggestions as generated edges with their scores.")
 @json_option
@@ -196,9 +222,9 @@ def suggest(ctx, cls, task, top_k, min_score, method, accept, as_json):
         click.echo(f"accepted {len(rows)} edges as generated:{method}", err=True)
 
 
-@kg.command("import-edges")
+@click.command("import-edges")
 @click.argument("path", type=click.Path(dir_okay=False, exists=True))
-@click.option("--min-score", type=click.FloatRange(0, 1), default=0.0, show_default=True)
+@min_score_option("Import only rows scored at least this (rows without a score are kept).")
 @click.option("--source", "source_name", default="comet", show_default=True,
               help="Generator name recorded as the source generated:NAME.")
 @json_option

@@ -1,0 +1,51 @@
+"""A run's model: built from its :class:`~grasp.experiments.config.RunConfig`, its weights saved
+and loaded safely. Training and inference both come here; neither imports the other.
+
+    model, mcfg = build(cfg, adj)                 # the run's untrained model, seeded with cfg.seed
+    save_checkpoint(path, {"model": model.state_dict(), "optimizer": ..., "epoch": 3, "config": ...})
+    state = load_checkpoint(path)                 # a dict of tensors and plain values
+
+Checkpoints are written atomically (a reader sees the old file or the new one) and read with
+``torch.load(weights_only=True)``: a checkpoint is never unpickled as arbitrary objects.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import torch
+
+from grasp.experiments.config import RunConfig
+from grasp.experiments.errors import RunError
+
+CHECKPOINT = "checkpoint.pt"  # the file name inside a run folder
+
+
+def build(cfg: RunConfig, adj, seed: int | None = None):
+    """``(model, model config)`` of a run on the graph ``adj``: the preset (with ``cfg.lr``), text
+    embeddings for the models that take them, weights initialised from ``seed`` (default ``cfg.seed``)."""
+    from grasp.model import build_model, preset, text_embeddings
+    from grasp.model.registry import get
+
+    seed = cfg.seed if seed is None else seed
+    mcfg = preset(cfg.preset)
+    if cfg.lr is not None:
+        mcfg = mcfg.with_(lr=cfg.lr)
+    torch.manual_seed(seed)
+    emb = text_embeddings(adj) if get(cfg.model).text_embeddings else None
+    return build_model(cfg.model, mcfg, adj, emb, seed=seed), mcfg
+
+
+def save_checkpoint(path: str | Path, state: dict) -> None:
+    """Write ``state`` (tensors, numbers, strings, dicts and lists of them) to ``path`` atomically."""
+    from kg.files import atomic_open
+
+    with atomic_open(path, "wb") as fh:
+        torch.save(state, fh)
+
+
+def load_checkpoint(path: str | Path) -> dict:
+    """The state saved by :func:`save_checkpoint`, on the CPU; :class:`RunError` for a foreign or corrupt file."""
+    try:
+        return torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as exc:  # a foreign or corrupt file
+        raise RunError(f"{path}: not a readable tog checkpoint ({type(exc).__name__}: {str(exc).splitlines()[0]})") from None
