@@ -22,6 +22,7 @@ COMMAND_GROUPS = {
     "ablate": "cli.experiments:ablate",
     "report": "cli.experiments:report",
     "infer": "cli.infer:infer",
+    "serve": "cli.serve:serve",
 }
 
 

@@ -28,6 +28,7 @@ BUILTIN = {
     "rdflib": "kg.backends.rdflib_backend:RdflibBackend",
     "oxigraph": "kg.backends.oxigraph_backend:OxigraphBackend",
     "sparql": "kg.backends.sparql_backend:SparqlBackend",
+    "tog+http": "kg.backends.service_client:ServiceBackend",
 }
 RDF_SUFFIXES = {".ttl", ".turtle", ".nt", ".trig", ".nq", ".jsonld", ".json-ld"}
 
