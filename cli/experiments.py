@@ -113,15 +113,19 @@ def evaluate(run_dir, as_json):
 @click.option("--folds", default="0-3", show_default=True, callback=_folds)
 @run_options
 @click.option("-o", "--out", type=click.Path(file_okay=False), default="results", show_default=True)
+@click.option("--jobs", type=click.IntRange(1), default=None,
+              help="Runs at once, each in its own process (default: up to 2, one per core). Results do not depend on it.")
 @click.pass_context
 @handle_errors
-def ablate(ctx, models, variants, splits, folds, out, **o):
+def ablate(ctx, models, variants, splits, folds, out, jobs, **o):
     """Run a study (models x graph variants x held-out settings x folds) and print the tables."""
     from grasp.experiments.report import write_report
     from grasp.experiments.study import StudyConfig, run_study
 
     study = StudyConfig(models=models, variants=variants, splits=splits, folds=folds, run=_run_config(ctx, **o))
-    run_study(study, out, progress=not o["quiet"])
+    import os
+
+    run_study(study, out, progress=not o["quiet"], jobs=jobs or min(2, os.cpu_count() or 1))
     rep = write_report(out)
     click.echo(rep["markdown"])
     click.echo(f"tables and charts in {out}/: results.md, table2.csv, table3.csv, tables.json, "

@@ -59,6 +59,7 @@ print(json.dumps(res))
 
 TRAIN_SETUPS = {
     "torch as installed, 2 threads": {},
+    "the same again (run to run)": {},
     "torch 1 thread": {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"},
     "torch kernels: avx2": {"ATEN_CPU_CAPABILITY": "avx2"},
     "torch kernels: default (no SIMD dispatch)": {"ATEN_CPU_CAPABILITY": "default"},
@@ -104,7 +105,7 @@ def train_check() -> list[str]:
             lines.append(f"| {name} | failed: {x['error'].strip().splitlines()[-1]} | | |")
             continue
         lines.append(f"| {name} | {x['capability']} | {'yes' if x['predictions'] == ref.get('predictions') else 'no'} | "
-                     f"{'yes' if x['metrics'] == ref.get('metrics') else 'no'} |")
+                     f"{'yes' if json.dumps(x['metrics'], sort_keys=True) == json.dumps(ref.get('metrics'), sort_keys=True) else 'no'} |")
     return lines
 
 

@@ -30,8 +30,9 @@ def build(cfg: RunConfig, adj, seed: int | None = None):
     mcfg = preset(cfg.preset)
     if cfg.lr is not None:
         mcfg = mcfg.with_(lr=cfg.lr)
-    torch.manual_seed(seed)
     emb = text_embeddings(adj) if get(cfg.model).text_embeddings else None
+    get(cfg.model).load_class()  # imported before seeding: a first import may draw random numbers
+    torch.manual_seed(seed)  # so that the weights depend on the seed only, not on what ran before
     return build_model(cfg.model, mcfg, adj, emb, seed=seed), mcfg
 
 

@@ -35,6 +35,7 @@ class RunConfig:
     kg: str | None = None  # knowledge-graph spec (None: the shipped ontology)
     data: str | None = None  # dataset folder (None: the embedded procedural dataset)
     eval_points_seed: int = 12345  # resampling seed at test time (the same for every model)
+    threads: int = 1  # torch intra-op threads; fixed, so results do not depend on the machine (docs/determinism.md)
 
     def validate(self) -> "RunConfig":
         """``self`` if every field is usable, else :class:`RunError` naming the first that is not."""
@@ -55,6 +56,8 @@ class RunConfig:
             raise RunError(f"--optimizer must be adam or sgd, not {self.optimizer!r}")
         if self.epochs < 0 or self.batch_size < 1:
             raise RunError("epochs must be >= 0 and batch size >= 1")
+        if self.threads < 1:
+            raise RunError(f"threads must be >= 1, got {self.threads}")
         if self.lr is not None and not self.lr > 0:
             raise RunError(f"learning rate must be positive, got {self.lr}")
         return self

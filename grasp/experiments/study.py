@@ -52,7 +52,12 @@ class StudyConfig:
 DEFAULT = StudyConfig()
 
 
-def run_study(study: StudyConfig, out: str | Path, *, progress: bool = True) -> dict:
+def run_study(study: StudyConfig, out: str | Path, *, progress: bool = True, jobs: int = 1) -> dict:
+    """Run every unfinished run of ``study`` into ``out/runs/`` and aggregate them.
+
+    ``jobs`` > 1 runs that many runs at once, each in its own process with ``RunConfig.threads``
+    threads: on a small machine two one-thread runs do more work than one two-thread run, and every
+    run's result is the same either way (each is seeded and deterministic on its own)."""
     from tqdm import tqdm
 
     from grasp.data import procedural
@@ -62,14 +67,45 @@ def run_study(study: StudyConfig, out: str | Path, *, progress: bool = True) -> 
     plan = study.plan()
     write_json(out / "study.json", {"study": study.to_json(), "runs": [r.name for r in plan]})
     data = procedural.ensure(study.run.data, progress=progress)
-    bar = tqdm(plan, desc="study", unit="run", disable=not progress)
-    for cfg in bar:
-        bar.set_postfix_str(cfg.name)
-        run(cfg, out / "runs" / cfg.name, progress=progress, data=data)
+    todo = [cfg for cfg in plan if not (out / "runs" / cfg.name / "metrics.json").is_file()]
+    bar = tqdm(total=len(plan), initial=len(plan) - len(todo), desc="study", unit="run", disable=not progress)
+    if jobs <= 1 or len(todo) <= 1:
+        for cfg in todo:
+            bar.set_postfix_str(cfg.name)
+            run(cfg, out / "runs" / cfg.name, progress=progress, data=data)
+            bar.update()
+    else:
+        import multiprocessing
+        from concurrent.futures import FIRST_EXCEPTION, ProcessPoolExecutor, wait
+
+        # spawn, not fork: a forked child inherits the parent's OpenMP thread pool in a broken state
+        with ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
+            pending = {pool.submit(_run_in_worker, cfg, str(out / "runs" / cfg.name), study.run.data) for cfg in todo}
+            while pending:
+                done, pending = wait(pending, return_when=FIRST_EXCEPTION)
+                for f in done:
+                    if f.exception() is not None:
+                        for p in pending:
+                            p.cancel()
+                        raise f.exception()
+                    bar.update()
     bar.close()
     results = aggregate(out)
     write_json(out / "results.json", results)
     return results
+
+
+_WORKER_DATA: dict = {}
+
+
+def _run_in_worker(cfg: RunConfig, out: str, data_dir: str | None) -> str:
+    """One run in a study's worker process (the dataset is loaded once per worker)."""
+    from grasp.data import procedural
+
+    if data_dir not in _WORKER_DATA:
+        _WORKER_DATA[data_dir] = procedural.ensure(data_dir, progress=False)
+    run(cfg, out, progress=False, data=_WORKER_DATA[data_dir])
+    return cfg.name
 
 
 def aggregate(out: str | Path) -> dict:

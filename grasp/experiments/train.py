@@ -119,6 +119,11 @@ def run(cfg: RunConfig, out: str | Path, *, progress: bool = True, data: TaskGra
     cfg.validate()
     out = Path(out)
     world = distributed.init()
+    threads, deterministic = torch.get_num_threads(), torch.are_deterministic_algorithms_enabled()
+    # the same numbers on any machine: a fixed thread count (reductions are split per thread) and
+    # deterministic kernels (some multi-threaded CPU kernels add in a racing order otherwise)
+    torch.set_num_threads(cfg.threads)
+    torch.use_deterministic_algorithms(True, warn_only=True)
     try:
         out.mkdir(parents=True, exist_ok=True)
         cfg_path = out / CONFIG
@@ -171,6 +176,8 @@ def run(cfg: RunConfig, out: str | Path, *, progress: bool = True, data: TaskGra
         hold.reached("run")
         return doc
     finally:
+        torch.set_num_threads(threads)
+        torch.use_deterministic_algorithms(deterministic)
         distributed.finish(world)
 
 

@@ -12,6 +12,7 @@ import pytest
 from grasp.experiments.config import RunConfig
 from grasp.experiments.report import write_report
 from grasp.experiments.study import RANDOM_SEEDS, StudyConfig, run_study
+from grasp.experiments.train import read_predictions
 from tests.data.conftest import write_miniature
 from kg.files import TMP_MARK
 from tests.helpers import HeldJob
@@ -59,7 +60,7 @@ def test_killed_study_resumes_without_redoing_finished_runs(mini, tmp_path):
     out = tmp_path / "study"
     cmd = [sys.executable, "-m", "cli.main", "ablate", "--models", "gcngrasp,random", "--variants", "tasks+wordnet",
            "--splits", "instance", "--folds", "0-3", "--preset", "tiny", "--epochs", "1", "--batch-size", "8",
-           "--train-samples", "16", "--data", str(mini), "--quiet", "-o", str(out)]
+           "--train-samples", "16", "--data", str(mini), "--quiet", "--jobs", "1", "-o", str(out)]
     HeldJob(cmd, "run", 2, cwd=ROOT).kill()  # killed right after the second run's metrics were written
     done = {p: p.stat().st_mtime_ns for p in out.glob("runs/*/metrics.json")}
     assert len(done) == 2
@@ -69,3 +70,17 @@ def test_killed_study_resumes_without_redoing_finished_runs(mini, tmp_path):
     assert len(list(out.glob("runs/*/metrics.json"))) == 4 + 4 * RANDOM_SEEDS
     assert all(p.stat().st_mtime_ns == m for p, m in done.items())  # finished runs were not redone
     assert not list(out.glob(f"runs/*/.*{TMP_MARK}*"))  # no half-written file left behind
+
+
+def test_parallel_runs_give_the_same_results_as_one_after_another(mini, tmp_path):
+    import torch
+
+    study = small(mini, models=("gcngrasp", "sgn"), variants=("tasks+wordnet",), folds=(0, 1))
+    threads = torch.get_num_threads()
+    one = run_study(study, tmp_path / "one", progress=False, jobs=1)
+    assert torch.get_num_threads() == threads  # a run restores the caller's thread count
+    two = run_study(study, tmp_path / "two", progress=False, jobs=2)
+    for cfg in study.plan():
+        a, b = (read_predictions(tmp_path / x / "runs" / cfg.name / "predictions.tsv") for x in ("one", "two"))
+        assert [r["score"] for r in a] == [r["score"] for r in b], cfg.name
+    assert [r["instance"] for r in one["results"]] == [r["instance"] for r in two["results"]]
