@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from grasp.data.taskgrasp import SPLIT_KINDS, DataFormatError, Sample, TaskGraspData, parse_stage2_line
+from kg.files import atomic_write
 
 SPLITS = ("train", "val", "test")
 
@@ -78,9 +79,7 @@ def write_splits(data: TaskGraspData, kind: str, folds: int = 4, seed: int = 0) 
         d.mkdir(parents=True, exist_ok=True)
         for name, samples in split.items():
             lines = [s.line(data.stage2[(s.obj, s.grasp_id, s.task)]) for s in samples]
-            tmp = d / f".{name}_split.txt.tmp"
-            tmp.write_text("\n".join(lines) + "\n", encoding="utf-8")
-            tmp.replace(d / f"{name}_split.txt")
+            atomic_write(d / f"{name}_split.txt", "\n".join(lines) + "\n")
     return base
 
 

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import gzip
 import hashlib
-import os
 import re
 from pathlib import Path
 
@@ -21,6 +20,7 @@ import torch
 import torch.nn as nn
 
 from kg import sentence_model
+from kg.files import atomic_open
 from kg.files import cache_dir as tog_cache_dir
 
 from .errors import EmbeddingError
@@ -71,10 +71,8 @@ def text_embeddings(graph_or_labels, cache_dir: str | Path | None = None, refres
         if table.shape[0] == len(labels):
             return torch.from_numpy(table)
     table = embed_texts(node_texts(labels))  # (V, 384)
-    path.mkdir(parents=True, exist_ok=True)
-    tmp = file.with_suffix(f".{os.getpid()}.tmp.npy")
-    np.save(tmp, table)
-    os.replace(tmp, file)
+    with atomic_open(file, "wb") as fh:
+        np.save(fh, table)
     return torch.from_numpy(table)
 
 
