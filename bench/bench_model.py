@@ -1,4 +1,5 @@
-"""Speed of GCNGrasp on this machine (issue 6): throughput, share of peak, 50-grasp scoring, GCN batching.
+"""Speed of GCNGrasp on this machine (issue 6): throughput, share of peak, 50-grasp scoring, GCN batching,
+the `fast` recipe and the probe's features (issue 14/16).
 
     .venv/bin/python bench/bench_model.py [--json out.json] [--quick]
 
@@ -223,6 +224,51 @@ def bench_gcn(adj: Adjacency, batches=(16, 64), reps: int = 3) -> list[dict]:
     return rows
 
 
+def bench_fast(adj: Adjacency, b: int = 32, reps: int = 5) -> dict:
+    """The `fast` recipe (gripper-frame PointNet + FiLM): encoding, forward and training step of
+    ``b`` grasps, one thread (as runs train), and the probe's features of 50 grasps."""
+    from grasp.model.inputs import encode_for
+    from grasp.model.probe import object_features
+
+    cfg = GCNGraspConfig.fast()
+    torch.manual_seed(0)
+    model = GCNGrasp(cfg, adj, torch.randn(adj.num_nodes, 384))
+    rng = np.random.default_rng(0)
+    cloud = torch.as_tensor(rng.normal(size=(6000, 3)) * [0.08, 0.03, 0.03], dtype=torch.float32)
+    grasps = np.tile(np.eye(4), (b, 1, 1))
+    grasps[:, :3, 3] = rng.normal(size=(b, 3)) * 0.03
+    g = torch.as_tensor(grasps, dtype=torch.float32)
+    tasks = [adj.index(x) for x in adj.nodes_of_type("task")]
+    classes = [adj.index(x) for x in adj.nodes_of_type("class")]
+    t = torch.tensor([tasks[i % len(tasks)] for i in range(b)])
+    c = torch.tensor([classes[i % len(classes)] for i in range(b)])
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        enc_ms = best_and_median(lambda: [encode_for(cfg.encoder, cloud, g[i:i + 1], seed=i) for i in range(b)], reps)
+        pts = encode_for(cfg.encoder, cloud, g, seed=0)
+        model.eval()
+        with torch.inference_mode():
+            fwd_ms = best_and_median(lambda: model(pts, t, c), reps)
+        model.train()
+        opt = model.optimizer()
+        labels = (torch.arange(b) % 2).float()
+
+        def step():
+            loss = model.loss(model(pts, t, c), labels)
+            opt.zero_grad(set_to_none=True)
+            loss.backward()
+            opt.step()
+
+        step_ms = best_and_median(step, reps)
+    finally:
+        torch.set_num_threads(before)
+    feat_ms = best_and_median(lambda: object_features(cloud.numpy(), grasps[:1].repeat(50, 0)), reps)
+    return {"preset": "fast", "batch": b, "threads": 1, "encode_batch_ms": enc_ms, "forward_ms": fwd_ms,
+            "train_step_ms": step_ms, "train_grasps_per_s_median": b / (step_ms[1] / 1e3),
+            "probe_features_50_grasps_ms": feat_ms}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", type=Path, help="also write the figures here")
@@ -241,6 +287,7 @@ def main() -> None:
     res["gcn_graph"] = "synthetic, paper size (345 nodes, 989 edges)"
     res["gcn"] = bench_gcn(synthetic_graph())
     res["cpu_preset"] = bench_preset("cpu", GCNGraspConfig.cpu(), adj, b_fwd=16, b_train=16, reps=3)
+    res["fast_preset"] = bench_fast(adj)
     if not args.quick:
         res["paper_preset"] = bench_preset("paper", GCNGraspConfig.paper(), adj, b_fwd=4, b_train=4, reps=2)
     res["load_average_end"] = os.getloadavg()

@@ -4,9 +4,9 @@ from __future__ import annotations
 import click
 
 from cli.common import emit_json, handle_errors
-from cli.options import (data_option, json_option, kg_spec, min_score_option, model_preset_option, quiet_option,
-                         seed_option, variant_option)
-from grasp.experiments.config import SPLITS, RunConfig
+from cli.options import (augment_option, data_option, fusion_option, json_option, kg_spec, min_score_option,
+                         model_preset_option, patience_option, quiet_option, seed_option, variant_option)
+from grasp.experiments.config import SPLITS, STUDY_ABLATION_SPLITS, STUDY_SPLITS, STUDY_VARIANTS, RunConfig
 from grasp.model.registry import MODELS, default_study
 
 
@@ -32,10 +32,18 @@ def run_options(f):
     for opt in reversed([
         data_option,
         model_preset_option,
-        click.option("--epochs", type=click.IntRange(0), default=None, help="Training epochs (default 2)."),
+        augment_option,
+        fusion_option,
+        click.option("--pose-features/--no-pose-features", default=None,
+                     help="Join the geometry probe's pose features to the shape embedding (default: the preset's)."),
+        click.option("--epochs", type=click.IntRange(0), default=None,
+                     help=f"Training epochs, the cap when early stopping (default {RunConfig.epochs})."),
+        patience_option,
+        click.option("--no-early-stopping", is_flag=True, help="Train every epoch and keep the last (no validation)."),
         click.option("--batch-size", type=click.IntRange(1), default=None, help="Global batch size (default 32)."),
         click.option("--train-samples", type=click.IntRange(1), default=None,
-                     help="Annotated grasps drawn per epoch, each with all its labelled tasks (default 800)."),
+                     help="Annotated grasps drawn per epoch, each with all its labelled tasks "
+                          f"(default {RunConfig.train_samples or 'all'})."),
         click.option("--all-samples", is_flag=True, help="Use every training sample each epoch."),
         click.option("--lr", type=click.FloatRange(0, min_open=True), default=None, help="Learning rate (default: the preset's)."),
         click.option("--optimizer", type=click.Choice(["adam", "sgd"]), default="adam", show_default=True),
@@ -58,7 +66,9 @@ def _run_config(ctx, **o):
         preset=o["preset"], seed=o["seed"], epochs=o["epochs"] if o["epochs"] is not None else base.epochs,
         batch_size=o["batch_size"] or base.batch_size, train_samples=samples, lr=o["lr"], optimizer=o["optimizer"],
         heldout_edges=o["heldout_edges"], stage1_negatives=not o["no_stage1_negatives"], min_score=o["min_score"],
-        kg=o["kg_spec"] or kg_spec(ctx), data=o["data_dir"],
+        kg=o["kg_spec"] or kg_spec(ctx), data=o["data_dir"], augment=o["augment"], fusion=o["fusion"],
+        pose_features=o["pose_features"],
+        patience=None if o["no_early_stopping"] else (o["patience"] or base.patience),
     )
 
 
@@ -84,10 +94,18 @@ def train(ctx, model, variant, split, fold, out, **o):
 
 
 def _print_run(doc: dict) -> None:
+    from grasp.experiments.discrimination import format_line
+
     m = doc["metrics"]
     click.echo(f"{doc['run']}: mAP instance {m['instance']['mAP']:.2f}, class {m['class']['mAP']:.2f}, "
                f"task {m['task']['mAP']:.2f} ({doc['test']['samples']} test samples; graph {doc['graph']['variant']} "
                f"{doc['graph']['nodes']} nodes / {doc['graph']['edges']} edges)")
+    if "discrimination" in doc:
+        click.echo(f"  AUC (95% CI over objects): {format_line(doc['discrimination'])}")
+    tr = doc.get("train", {})
+    if tr.get("curve"):
+        click.echo(f"  early stopping: kept epoch {tr['best_epoch']} of {tr['epochs']} run "
+                   f"(validation: " + ", ".join(f"{p['epoch']}: {p['score']:.3f}" for p in tr["curve"]) + ")")
 
 
 @click.command("eval")
@@ -99,6 +117,10 @@ def evaluate(run_dir, as_json):
     from grasp.experiments.train import run
 
     doc = run(RunConfig.read(run_dir), run_dir, progress=False)
+    if "discrimination" not in doc:  # a run recorded before the discrimination metrics
+        from grasp.experiments.discrimination import from_run
+
+        doc = dict(doc, discrimination=from_run(run_dir))
     if as_json:
         return emit_json(doc)
     _print_run(doc)
@@ -107,9 +129,12 @@ def evaluate(run_dir, as_json):
 @click.command()
 @click.option("--models", default=",".join(default_study()), show_default=True,
               callback=_names, help="Comma-separated models, of: " + ", ".join(MODELS) + ".")
-@click.option("--variants", default="tasks+wordnet,tasks,wordnet", show_default=True, callback=_names,
+@click.option("--variants", default=",".join(STUDY_VARIANTS), show_default=True, callback=_names,
               help="Graph variants for GCNGrasp (the first is used by every model).")
-@click.option("--splits", default="task", show_default=True, callback=_names)
+@click.option("--splits", default=",".join(STUDY_SPLITS), show_default=True, callback=_names,
+              help="Held-out settings, of: " + ", ".join(SPLITS) + ".")
+@click.option("--ablation-splits", default=",".join(STUDY_ABLATION_SPLITS), show_default=True,
+              callback=_names, help="Held-out settings on which GCNGrasp runs every graph variant (Table 3).")
 @click.option("--folds", default="0-3", show_default=True, callback=_folds)
 @run_options
 @click.option("-o", "--out", type=click.Path(file_okay=False), default="results", show_default=True)
@@ -117,12 +142,13 @@ def evaluate(run_dir, as_json):
               help="Runs at once, each in its own process (default: up to 2, one per core). Results do not depend on it.")
 @click.pass_context
 @handle_errors
-def ablate(ctx, models, variants, splits, folds, out, jobs, **o):
+def ablate(ctx, models, variants, splits, ablation_splits, folds, out, jobs, **o):
     """Run a study (models x graph variants x held-out settings x folds) and print the tables."""
     from grasp.experiments.report import write_report
     from grasp.experiments.study import StudyConfig, run_study
 
-    study = StudyConfig(models=models, variants=variants, splits=splits, folds=folds, run=_run_config(ctx, **o))
+    study = StudyConfig(models=models, variants=variants, splits=splits, ablation_splits=ablation_splits,
+                        folds=folds, run=_run_config(ctx, **o))
     import os
 
     run_study(study, out, progress=not o["quiet"], jobs=jobs or min(2, os.cpu_count() or 1))

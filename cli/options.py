@@ -27,11 +27,37 @@ data_preset_option = click.option("--preset", type=click.Choice(DATA_PRESETS), d
 
 
 def model_preset_option(f):
-    """``--preset cpu|paper|tiny``: the model size (:data:`grasp.model.config.PRESETS`)."""
+    """``--preset fast|cpu|paper|tiny``: the model recipe (:data:`grasp.model.config.PRESETS`), default the
+    run configuration's."""
+    from grasp.experiments.config import RunConfig
     from grasp.model.config import PRESETS
 
-    return click.option("--preset", type=click.Choice(tuple(PRESETS)), default="cpu", show_default=True,
-                        help="Model size (grasp.model.config).")(f)
+    return click.option("--preset", type=click.Choice(tuple(PRESETS)), default=RunConfig.preset, show_default=True,
+                        help="Model recipe (grasp.model.config): fast (gripper-frame PointNet + FiLM), cpu or paper "
+                             "(the paper's encoding, smaller or full size), tiny (tests).")(f)
+
+
+def augment_option(f):
+    """``--augment paper|mild|none``: the training augmentation (default: the preset's)."""
+    from grasp.model.config import AUGMENT_NAMES
+
+    return click.option("--augment", type=click.Choice(AUGMENT_NAMES), default=None,
+                        help="Training augmentation: paper (SO(3), jitter, <= 87.5 % dropout), mild, none "
+                             "(default: the preset's).")(f)
+
+
+def fusion_option(f):
+    """``--fusion graph|nodes|film``: how GCNGrasp joins task and class to the shape (default: the preset's)."""
+    from grasp.model.config import FUSIONS
+
+    return click.option("--fusion", type=click.Choice(FUSIONS), default=None,
+                        help="GCNGrasp fusion: graph (the paper: grasp node in the GCN), nodes, film "
+                             "(default: the preset's).")(f)
+
+
+patience_option = click.option("--patience", type=click.IntRange(1), default=None,
+                               help="Early stopping: validation AUC after every epoch, stop after this many epochs "
+                                    "without improvement, keep the best epoch (default: the run configuration's).")
 
 
 def variant_option(default: str | None = None, help: str | None = None):

@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # `make demo`: the main job on the embedded default data.
 #  1. a few knowledge-graph queries (shipped ontology, and an on-disk Oxigraph copy)
-#  2. the default study: `tog ablate` builds the procedural TaskGrasp on first use, trains
-#     GCNGrasp (3 graph variants), SGN, SGN + word embedding and Random on the held-out-task
-#     setting (4 folds) and prints the paper's Table 2 and Table 3 layouts
+#  2. the default study: `tog ablate` builds the procedural TaskGrasp on first use, then on the
+#     held-out-instance and held-out-task settings (4 folds each) fits the geometry probe and
+#     trains SGN, SGN + word embedding and GCNGrasp (the `fast` recipe, early-stopped on
+#     validation AUC; GCNGrasp on 3 graph variants for held-out task), scores Random, and prints
+#     the paper's Table 2 and Table 3 layouts with the within-task and same-grasp AUCs
 set -euo pipefail
 cd "$(dirname "$0")/.."
 TOG=.venv/bin/tog

@@ -22,6 +22,7 @@ CHECKPOINT = "checkpoint.pt"  # the file name inside a run folder
 
 def build(cfg: RunConfig, adj, seed: int | None = None):
     """``(model, model config)`` of a run on the graph ``adj``: the preset (with ``cfg.lr``), text
+    (with ``cfg.augment`` / ``fusion`` / ``pose_features`` when set), text
     embeddings for the models that take them, weights initialised from ``seed`` (default ``cfg.seed``)."""
     from grasp.model import build_model, preset, text_embeddings
     from grasp.model.registry import get
@@ -30,6 +31,12 @@ def build(cfg: RunConfig, adj, seed: int | None = None):
     mcfg = preset(cfg.preset)
     if cfg.lr is not None:
         mcfg = mcfg.with_(lr=cfg.lr)
+    if cfg.augment is not None:
+        mcfg = mcfg.with_(augment=cfg.augment)
+    if cfg.fusion is not None:
+        mcfg = mcfg.with_(fusion=cfg.fusion)
+    if cfg.pose_features is not None:
+        mcfg = mcfg.with_(pose_features=cfg.pose_features)
     emb = text_embeddings(adj) if get(cfg.model).text_embeddings else None
     get(cfg.model).load_class()  # imported before seeding: a first import may draw random numbers
     torch.manual_seed(seed)  # so that the weights depend on the seed only, not on what ran before

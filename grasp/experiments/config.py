@@ -12,6 +12,11 @@ from grasp.model.registry import MODELS
 CONFIG = "config.json"  # the file name inside a run folder
 SPLITS = ("instance", "class", "task")
 HELDOUT_EDGES = ("all", "train")
+# the default study (grasp.experiments.study.StudyConfig; here so that the CLI reads them without numpy)
+STUDY_VARIANTS = ("tasks+wordnet", "tasks", "wordnet")  # graph variants of GCNGrasp (the first: every model's)
+STUDY_SPLITS = ("instance", "task")  # held-out settings
+STUDY_ABLATION_SPLITS = ()  # held-out settings on which GCNGrasp runs every variant (Table 3): none by
+#   default, to keep `make demo` within 20 minutes (`tog ablate --ablation-splits task` adds them)
 _TYPES = {"str": (str,), "int": (int,), "float": (int, float), "bool": (bool,), "None": (type(None),)}
 
 
@@ -21,11 +26,11 @@ class RunConfig:
     variant: str = "tasks+wordnet"  # knowledge-graph variant (kg.variants)
     split: str = "task"  # held-out setting: instance | class | task
     fold: int = 0  # which of the 4 folds is tested
-    preset: str = "cpu"  # model size: cpu | paper | tiny (grasp.model.config)
+    preset: str = "fast"  # model recipe: fast | cpu | paper | tiny (grasp.model.config)
     seed: int = 0  # seeds initialisation, sample order, augmentation and resampling
-    epochs: int = 2  # passes over the (sub-sampled) training set
+    epochs: int = 5  # passes over the (sub-sampled) training set; the cap when early stopping
     batch_size: int = 32  # global batch, split evenly over distributed processes
-    train_samples: int | None = 800  # annotated grasps drawn per epoch, each with all its labelled tasks; None = all
+    train_samples: int | None = 1000  # annotated grasps drawn per epoch, each with all its labelled tasks; None = all
     tasks_per_grasp: int | None = None  # training pairs drawn per grasp and step (None: all its labelled tasks)
     lr: float | None = None  # learning rate (None: the preset's)
     optimizer: str = "adam"  # adam (the paper) | sgd (momentum 0.9; updates linear in the gradients)
@@ -36,6 +41,13 @@ class RunConfig:
     data: str | None = None  # dataset folder (None: the embedded procedural dataset)
     eval_points_seed: int = 12345  # resampling seed at test time (the same for every model)
     threads: int = 1  # torch intra-op threads; fixed, so results do not depend on the machine (docs/determinism.md)
+    augment: str | None = None  # training augmentation, a name of grasp.model.inputs.AUGMENTATIONS (None: the preset's)
+    fusion: str | None = None  # how task and class reach the score, grasp.model.config.FUSIONS (None: the preset's)
+    pose_features: bool | None = None  # join the probe's pose features to the shape embedding (None: the preset's)
+    val_grasps: int | None = 400  # early stopping is judged on at most this many validation grasps (None: all)
+    patience: int | None = 2  # early stopping: validation AUC (mean of within-task and same-grasp) after every
+    #   epoch; stop after this many epochs without improvement and keep the best epoch's model (None: no
+    #   validation, keep the last epoch)
 
     def validate(self) -> "RunConfig":
         """``self`` if every field is usable, else :class:`RunError` naming the first that is not."""
@@ -58,6 +70,18 @@ class RunConfig:
             raise RunError("epochs must be >= 0 and batch size >= 1")
         if self.threads < 1:
             raise RunError(f"threads must be >= 1, got {self.threads}")
+        from grasp.model.config import AUGMENT_NAMES, FUSIONS, PRESETS
+
+        if self.preset not in PRESETS:
+            raise RunError(f"unknown model preset {self.preset!r}; use one of {', '.join(PRESETS)}")
+        if self.augment is not None and self.augment not in AUGMENT_NAMES:
+            raise RunError(f"augmentation must be one of {', '.join(AUGMENT_NAMES)}, not {self.augment!r}")
+        if self.fusion is not None and self.fusion not in FUSIONS:
+            raise RunError(f"fusion must be one of {', '.join(FUSIONS)}, not {self.fusion!r}")
+        if self.val_grasps is not None and self.val_grasps < 1:
+            raise RunError(f"val_grasps must be >= 1, got {self.val_grasps}")
+        if self.patience is not None and self.patience < 1:
+            raise RunError(f"patience must be >= 1, got {self.patience}")
         if self.lr is not None and not self.lr > 0:
             raise RunError(f"learning rate must be positive, got {self.lr}")
         return self

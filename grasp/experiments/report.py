@@ -1,7 +1,9 @@
 """The paper's tables and charts from a study's results (Markdown, CSV, JSON, PNG).
 
 Table 2 layout: one block per held-out setting, rows = models, columns = instance / class /
-task mAP, the held-out metric marked with ``*``. Table 3 layout: rows = graph variants of
+task mAP, the held-out metric marked with ``*``, then the two discrimination AUCs
+(:mod:`grasp.experiments.discrimination`: within-task grasp AUC, same-grasp task AUC) with 95 %
+bootstrap CIs over objects. Table 3 layout: rows = graph variants of
 GCNGrasp with node and edge counts, columns = held-out task / class / instance.
 Every number is labelled with the data it was measured on; the paper's numbers (real TaskGrasp)
 are printed beside, never mixed in.
@@ -13,6 +15,7 @@ import io
 import json
 from pathlib import Path
 
+from grasp.experiments.discrimination import METRICS
 from grasp.experiments.metrics import LEVELS
 from grasp.model.registry import MODELS, table_order
 from kg.files import atomic_write
@@ -61,6 +64,11 @@ def table2(results: list[dict]) -> list[dict]:
             for level in LEVELS:
                 row[level] = r[level]["mAP"]
                 row[f"{level}_spread"] = r[level]["spread_seeds"] if _seed_averaged(model) else r[level]["spread_folds"]
+            for m in METRICS:
+                d = r.get("discrimination", {}).get(m)
+                row[m] = d["auc"] if d else None
+                row[f"{m}_ci"] = d["ci"] if d else None
+                row[f"{m}_spread"] = d["spread_folds"] if d else None
             row["paper"] = PAPER_TABLE2[split].get(model, (None, None, None))
             rows.append(row)
     return rows
@@ -77,6 +85,9 @@ def table3(results: list[dict]) -> list[dict]:
             rows.append(row)
         row[r["split"]] = r[r["split"]]["mAP"]
         row[f"{r['split']}_spread"] = r[r["split"]]["spread_folds"]
+        for m in METRICS:
+            d = r.get("discrimination", {}).get(m)
+            row[f"{r['split']}_{m}"] = d["auc"] if d else None
     for row in rows:
         row["paper"] = PAPER_TABLE3.get(row["variant"])
     return rows
@@ -84,6 +95,17 @@ def table3(results: list[dict]) -> list[dict]:
 
 def _f(x) -> str:
     return "-" if x is None or x != x else f"{x:.2f}"
+
+
+def _a(x) -> str:
+    return "-" if x is None or x != x else f"{x:.3f}"
+
+
+def _auc(x, ci) -> str:
+    """``0.812 [0.78, 0.84]``."""
+    if x is None or x != x:
+        return "-"
+    return f"{x:.3f} [{ci[0]:.2f}, {ci[1]:.2f}]" if ci and ci[0] == ci[0] else f"{x:.3f}"
 
 
 def markdown(results_doc: dict, label: str) -> str:
@@ -96,26 +118,37 @@ def markdown(results_doc: dict, label: str) -> str:
         rows = [r for r in t2 if r["setting"] == split]
         if not rows:
             continue
-        out += [f"**Table 2, {SPLIT_NAMES[split]}** (mAP %)", "",
-                "| model | instances | classes | tasks | paper (inst. / class / task) |", "|---|---|---|---|---|"]
+        out += [f"**Table 2, {SPLIT_NAMES[split]}** (mAP %; discrimination AUCs with 95 % CI over objects)", "",
+                "| model | instances | classes | tasks | within-task grasp AUC | same-grasp task AUC "
+                "| paper (inst. / class / task) |", "|---|---|---|---|---|---|---|"]
         for r in rows:
             cells = []
             for level in LEVELS:
                 mark = "*" if level == split else ""
                 cells.append(f"{mark}{_f(r[level])} ± {_f(r[level + '_spread'])}")
+            cells += [_auc(r.get(m), r.get(f"{m}_ci")) for m in METRICS]
             out.append(f"| {r['model']} | " + " | ".join(cells) + " | " + " / ".join(_f(x) for x in r["paper"]) + " |")
         out.append("")
     t3 = table3(res)
     if t3:
-        out += ["**Table 3, knowledge-graph ablation** (GCNGrasp, held-out metric mAP %)", "",
+        out += ["**Table 3, knowledge-graph ablation** (GCNGrasp, held-out metric mAP % ± spread; "
+                "within-task / same-grasp AUC)", "",
                 "| graph | nodes | edges | held-out task | held-out class | held-out instance | paper (nodes, edges, task / class / instance) |",
                 "|---|---|---|---|---|---|---|"]
         for r in t3:
             p = r["paper"]
             ptxt = f"{p[0]}, {p[1]}, {p[2]:.2f} / {p[3]:.2f} / {p[4]:.2f}" if p else "-"
-            cells = [f"{_f(r.get(s))} ± {_f(r.get(s + '_spread'))}" if s in r else "-" for s in ("task", "class", "instance")]
+            cells = [f"{_f(r.get(s))} ± {_f(r.get(s + '_spread'))}; "
+                     f"{_a(r.get(s + '_within_task'))} / {_a(r.get(s + '_same_grasp'))}" if s in r else "-"
+                     for s in ("task", "class", "instance")]
             out.append(f"| {r['variant']} | {r['nodes']} | {r['edges']} | " + " | ".join(cells) + f" | {ptxt} |")
         out.append("")
+    out.append("Within-task grasp AUC: for one (object, task), the chance that a suitable grasp scores above an "
+               "unsuitable one (mean over (object, task) groups). Same-grasp task AUC: for one grasp of one object, "
+               "suitable for task A and not for B, the chance that (grasp, A) scores above (grasp, B); a model that "
+               "ignores the task scores 0.5 here, however high its mAP. CIs: 95 % percentile bootstrap over objects "
+               "(1000 draws).")
+    out.append("")
     left = sorted({(r["split"], lvl, r[lvl]["left_out"]) for r in res for lvl in LEVELS if r[lvl]["left_out"]})
     if left:
         out.append("Categories without a positive, left out of the mean: " +

@@ -45,11 +45,61 @@ def sample_seed(seed: int, epoch: int, index: int) -> int:
 class Inputs:
     """Encodes items of one dataset for one model (node indices resolved through the model)."""
 
-    def __init__(self, data: TaskGraspData, model, n_points: int):
+    def __init__(self, data: TaskGraspData, model, n_points: int | None = None):
         self.data = data
         self.model = model
-        self.n_points = n_points
+        self.enc_cfg = model.cfg.encoder
+        if n_points is not None and n_points != self.enc_cfg.num_points:
+            from dataclasses import replace
+
+            self.enc_cfg = replace(self.enc_cfg, num_points=n_points)
+        self.n_points = self.enc_cfg.num_points
         self._grasps: dict[str, dict[int, np.ndarray]] = {}
+        self._clouds: dict[str, torch.Tensor] = {}  # obj -> (N, 3) float32
+        self._frames: dict[str, tuple[torch.Tensor, torch.Tensor]] = {}  # obj -> principal (mean, axes)
+        self._crops: dict[tuple[str, int], torch.Tensor] = {}  # gripper frame: (obj, grasp) -> (1, n_local, 3)
+        self._pose: dict[tuple[str, int], torch.Tensor] = {}  # (obj, grasp) -> (1, F) probe features
+
+    def cloud(self, obj: str) -> torch.Tensor:
+        """``(N, 3) float32`` xyz of an object's cloud (read once)."""
+        if obj not in self._clouds:
+            self._clouds[obj] = torch.from_numpy(np.ascontiguousarray(self.data.cloud(obj)[:, :3], dtype=np.float32))
+        return self._clouds[obj]
+
+    def frame(self, obj: str):
+        """The object's principal-axis frame ``(mean, axes)``, computed once (principal-context encodings)."""
+        if self.enc_cfg.frame != "gripper" or self.enc_cfg.context != "principal":
+            return None
+        if obj not in self._frames:
+            from grasp.model.inputs import principal_axes
+
+            self._frames[obj] = principal_axes(self.cloud(obj))
+        return self._frames[obj]
+
+    def crop(self, obj: str, gid: int):
+        """``(1, n_local, 3)``: the deterministic local crop of a grasp (gripper-frame encodings),
+        computed once per object for all its grasps; None for other encodings."""
+        if self.enc_cfg.frame != "gripper" or not self.enc_cfg.local_points:
+            return None
+        if (obj, gid) not in self._crops:
+            from grasp.model.inputs import gripper_crop
+
+            ids = self.data.grasp_ids[obj]
+            poses = torch.as_tensor(np.stack([self.grasp(obj, i) for i in ids]), dtype=torch.float32)
+            for i, c in zip(ids, gripper_crop(self.cloud(obj), poses, self.enc_cfg.local_points)):
+                self._crops[(obj, i)] = c.unsqueeze(0)
+        return self._crops[(obj, gid)]
+
+    def pose_features(self, obj: str, gid: int) -> torch.Tensor:
+        """``(1, F) float32``: the probe's numeric features of a grasp (models with ``pose_features``)."""
+        if (obj, gid) not in self._pose:
+            from grasp.model.probe import object_features
+
+            ids = self.data.grasp_ids[obj]
+            f = torch.from_numpy(object_features(self.data.cloud(obj), np.stack([self.grasp(obj, i) for i in ids])))
+            for i, row in zip(ids, f):
+                self._pose[(obj, i)] = row.unsqueeze(0)
+        return self._pose[(obj, gid)]
 
     def grasp(self, obj: str, gid: int) -> np.ndarray:
         if obj not in self._grasps:
@@ -60,23 +110,39 @@ class Inputs:
         """``points (G, n+7, 4)``, ``group (B,)``, ``task_idx (B,)``, ``class_idx (B,)``, ``labels (B,)``
         for G items holding B (item, task) pairs; ``tasks_per_grasp`` draws at most that many of
         an item's tasks (seeded like the rest of the item)."""
-        from grasp.model.inputs import Augmentation, augment as aug_fn, encode
+        from grasp.model.pointnet2 import _threads
 
         if tasks_per_grasp is not None:
             items = [_subset(it, tasks_per_grasp, sd) for it, sd in zip(items, seeds)]
-        pts = []
-        for it, sd in zip(items, seeds):
-            if not self.model.reads_points:  # scores ignore the shape (Random): skip the encoding
-                pts.append(torch.zeros(1, 1, 4))
-                continue
-            p = encode(self.data.cloud(it.obj), self.grasp(it.obj, it.grasp_id), self.n_points, sd).points  # (1, n+7, 4)
-            pts.append(aug_fn(p, Augmentation(), sd + 1) if augment else p)
+        with _threads(1):  # hundreds of tiny ops: 2 threads on a shared 2-core machine are 5-50x slower
+            pts = self._encode(items, seeds, augment)
         group = torch.tensor([g for g, it in enumerate(items) for _ in it.tasks], dtype=torch.long)
         tasks = [t for it in items for t in it.tasks]
         classes = [self.data.synsets[it.obj] for it in items for _ in it.tasks]
         t, c = self.model.node_indices(tasks, classes)
         labels = torch.tensor([lab for it in items for lab in it.labels], dtype=torch.float32)
         return torch.cat(pts), group, t, c, labels
+
+    def _encode(self, items: list[GraspItem], seeds: list[int], augment: bool) -> list[torch.Tensor]:
+        """One ``(1, n, C)`` input per item (the model's encoding and augmentation); with
+        ``pose_features`` the probe's features ride along as extra channels of every point row
+        (see :meth:`grasp.model.base.GraspModel.shape`)."""
+        from grasp.model.inputs import AUGMENTATIONS, augment_for, encode_for
+
+        pts = []
+        for it, sd in zip(items, seeds):
+            if not self.model.reads_points:  # scores ignore the shape (Random): skip the encoding
+                pts.append(torch.zeros(1, 1, 4))
+                continue
+            p = encode_for(self.enc_cfg, self.cloud(it.obj), self.grasp(it.obj, it.grasp_id), sd,
+                           crop=self.crop(it.obj, it.grasp_id), frame=self.frame(it.obj))  # (1, n, C)
+            if augment:
+                p = augment_for(self.enc_cfg, p, AUGMENTATIONS[self.model.cfg.augment], sd + 1)
+            if self.model.cfg.pose_features:  # after the augmentation: pose features are not points
+                f = self.pose_features(it.obj, it.grasp_id)  # (1, F)
+                p = torch.cat([p, f[:, None, :].expand(-1, p.shape[1], -1)], dim=-1)
+            pts.append(p)
+        return pts
 
 
 def _subset(item: GraspItem, k: int, seed: int) -> GraspItem:

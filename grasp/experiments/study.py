@@ -10,7 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
-from grasp.experiments.config import RunConfig, read_json
+from grasp.experiments import discrimination
+from grasp.experiments.config import STUDY_ABLATION_SPLITS, STUDY_SPLITS, STUDY_VARIANTS, RunConfig, read_json
 from grasp.experiments.metrics import LEVELS, summary
 from grasp.experiments.train import read_predictions, run, write_json
 from grasp.model.registry import default_study
@@ -24,8 +25,11 @@ HELD_LEVEL = {"instance": "instance", "class": "class", "task": "task"}
 class StudyConfig:
     models: tuple[str, ...] = default_study()  # names of grasp.model.registry.MODELS
     # graph variants: models with graph_ablation (GCNGrasp) run on each, the others on the first
-    variants: tuple[str, ...] = ("tasks+wordnet", "tasks", "wordnet")
-    splits: tuple[str, ...] = ("task",)
+    variants: tuple[str, ...] = STUDY_VARIANTS
+    splits: tuple[str, ...] = STUDY_SPLITS
+    # held-out settings on which the graph ablation (variants after the first) is run; the others
+    # run every model on the first variant only
+    ablation_splits: tuple[str, ...] = STUDY_ABLATION_SPLITS
     folds: tuple[int, ...] = (0, 1, 2, 3)
     run: RunConfig = field(default_factory=RunConfig)  # everything else of each run
 
@@ -34,7 +38,8 @@ class StudyConfig:
         for split in self.splits:
             for model in self.models:
                 info = model_info(model)
-                variants = self.variants if info.graph_ablation else self.variants[:1]
+                ablated = info.graph_ablation and split in self.ablation_splits
+                variants = self.variants if ablated else self.variants[:1]
                 seeds = range(RANDOM_SEEDS) if info.seed_averaged else [self.run.seed]
                 for variant in variants:
                     for fold in self.folds:
@@ -123,11 +128,14 @@ def aggregate(out: str | Path) -> dict:
                               "git_commit": doc["code"]["git_commit"]})
     rows = []
     for (model, variant, split), by_seed in sorted(groups.items()):
-        pooled, per_fold = [], []
+        pooled, per_fold, disc, disc_folds = [], [], [], []
         folds_seen = set()
         for seed, runs in sorted(by_seed.items()):
-            preds = [r for _, p, _ in runs for r in read_predictions(p)]
+            run_rows = [read_predictions(p) for _, p, _ in runs]
+            preds = [r for rows in run_rows for r in rows]
             pooled.append(summary(preds))
+            disc.append(discrimination.pooled(run_rows))
+            disc_folds += [discrimination.discrimination(rows, n_boot=0) for rows in run_rows]
             per_fold += [d["metrics"] for _, _, d in runs]
             folds_seen |= {f for f, _, _ in runs}
         entry = {"model": model, "variant": variant, "split": split, "folds": sorted(folds_seen),
@@ -143,6 +151,9 @@ def aggregate(out: str | Path) -> dict:
                 "categories": pooled[0]["mAP"][level]["categories"],
             }
         entry["ap"] = {level: _mean_ap([s["ap"][level] for s in pooled]) for level in LEVELS}
+        entry["discrimination"] = {m: _mean_auc([d[m] for d in disc], [d[m]["auc"] for d in disc_folds])
+                                   for m in discrimination.METRICS}
+        entry["epochs"] = [d["train"]["epochs"] for r in by_seed.values() for _, _, d in r]
         rows.append(entry)
     return {"results": rows}
 
@@ -150,3 +161,13 @@ def aggregate(out: str | Path) -> dict:
 def _mean_ap(per_seed: list[dict]) -> dict:
     keys = sorted(set().union(*per_seed))
     return {k: float(np.mean([d[k] for d in per_seed if k in d])) for k in keys}
+
+
+def _mean_auc(per_seed: list[dict], per_run: list[float]) -> dict:
+    """One discrimination figure of a study row: AUC and CI bounds averaged over seeds (Random),
+    spread = std of the per-fold (per-run) AUCs."""
+    vals = [v for v in per_run if v == v]
+    return {"auc": float(np.mean([d["auc"] for d in per_seed])),
+            "ci": [float(np.mean([d["ci"][i] for d in per_seed])) for i in (0, 1)],
+            "groups": per_seed[0]["groups"], "objects": per_seed[0]["objects"],
+            "spread_folds": float(np.std(vals)) if len(vals) > 1 else 0.0}

@@ -14,6 +14,7 @@ every file of the folder is written atomically.
 """
 from __future__ import annotations
 
+import copy
 import json
 import platform
 import subprocess
@@ -27,6 +28,7 @@ from grasp.data.taskgrasp import Sample, TaskGraspData
 from grasp.experiments import distributed
 from grasp.experiments.checkpoint import CHECKPOINT, build, load_checkpoint, save_checkpoint
 from grasp.experiments.config import CONFIG, RunConfig, read_json
+from grasp.experiments.discrimination import discrimination
 from grasp.experiments.errors import RunError
 from grasp.experiments.metrics import summary
 from grasp.experiments.samples import Inputs, epoch_order, group_items, sample_seed
@@ -147,23 +149,33 @@ def run(cfg: RunConfig, out: str | Path, *, progress: bool = True, data: TaskGra
         if gone:
             raise RunError(f"graph variant {cfg.variant!r} lacks {', '.join(gone[:5])} (needed by the data); "
                            "add them with `tog kg add-class` / `add-task`")
-        model, mcfg = build(cfg, adj)
-        model.to(world.device)
-        inputs = Inputs(data, model, mcfg.encoder.num_points)
         train = fold["train"]
         t0 = time.time()
-        epochs_done = 0
-        if model_info(cfg.model).trainable and cfg.epochs > 0:
-            epochs_done = _train(cfg, model, inputs, train, out, world, progress)
-        train_s = time.time() - t0
-        if not world.main:
-            return {}
-        rows = evaluate(cfg, model, inputs, fold["test"], progress)
+        epochs_done, curve = 0, []
+        if not model_info(cfg.model).network:  # the geometry probe: features + gradient boosting
+            if not world.main:
+                return {}
+            rows, mcfg = _probe(cfg, data, fold)
+            epochs_done = 1
+            train_s = time.time() - t0
+        else:
+            model, mcfg = build(cfg, adj)
+            model.to(world.device)
+            inputs = Inputs(data, model)
+            if model_info(cfg.model).trainable and cfg.epochs > 0:
+                epochs_done, curve = _train(cfg, model, inputs, train, out, world, progress,
+                                            validation_samples(data, fold, cfg.val_grasps))
+            train_s = time.time() - t0
+            if not world.main:
+                return {}
+            rows = evaluate(cfg, model, inputs, fold["test"], progress)
         _write_predictions(out / "predictions.tsv", rows)
         doc = {
             "run": cfg.name, "config": cfg.to_json(),
             "metrics": summary(rows)["mAP"],
+            "discrimination": discrimination(rows),
             "train": {"samples_available": len(train), "epochs": epochs_done, "seconds": round(train_s, 1),
+                      "curve": curve, "best_epoch": _best_epoch(curve),
                       "device": str(world.device), "processes": world.size},
             "test": {"samples": len(rows), "positives": int(sum(r["label"] for r in rows))},
             "graph": {"variant": adj.variant, "nodes": adj.num_nodes, "edges": adj.num_edges, "digest": adj.digest,
@@ -187,7 +199,49 @@ def _jsonable(obj):
     return asdict(obj) if is_dataclass(obj) else obj
 
 
-def _train(cfg: RunConfig, model, inputs: Inputs, train_samples: list[Sample], out: Path, world, progress: bool) -> int:
+def _probe(cfg: RunConfig, data: TaskGraspData, fold: dict) -> tuple[list[dict], dict]:
+    """Fit the geometry probe on the training samples; ``(rows of the test samples, its settings)``."""
+    from grasp.model.probe import GeometryProbe
+
+    probe = GeometryProbe(data, set(data.synsets.values()), data.tasks, seed=cfg.seed).fit(fold["train"])
+    test = fold["test"]
+    score = probe.predict(test)
+    rows = [{"obj": s.obj, "grasp": s.grasp_id, "task": s.task, "synset": data.synsets[s.obj], "label": s.label,
+             "score": float(p)} for s, p in zip(test, score)]
+    return rows, probe.settings()
+
+
+def validation_samples(data: TaskGraspData, fold: dict, limit: int | None = None) -> list[Sample]:
+    """The fold's validation samples with a Stage-2 label (early stopping is judged on these): of
+    at most ``limit`` annotated grasps (a fixed, seeded subset, each grasp with all its tasks)."""
+    import numpy as np
+
+    val = [s for s in fold.get("val", []) if (s.obj, s.grasp_id, s.task) in data.stage2]
+    keys = sorted({(s.obj, s.grasp_id) for s in val})
+    if limit is None or len(keys) <= limit:
+        return val
+    keep = {keys[i] for i in np.random.default_rng(0).choice(len(keys), size=limit, replace=False)}
+    return [s for s in val if (s.obj, s.grasp_id) in keep]
+
+
+def _val_point(cfg: RunConfig, model, inputs: Inputs, val: list[Sample]) -> dict:
+    """Validation AUCs of the model as it is; ``score`` = their mean (what early stopping follows)."""
+    d = discrimination(evaluate(cfg, model, inputs, val, progress=False), n_boot=0)
+    w, g = d["within_task"]["auc"], d["same_grasp"]["auc"]
+    vals = [v for v in (w, g) if v == v]  # a fold may lack same-grasp groups
+    return {"within_task": w, "same_grasp": g, "score": sum(vals) / len(vals) if vals else float("nan")}
+
+
+def _best_epoch(curve: list[dict]) -> int | None:
+    """The epoch whose model was kept (first of the best validation score); None without a curve."""
+    scored = [p for p in curve if p["score"] == p["score"]]
+    return max(scored, key=lambda p: (p["score"], -p["epoch"]))["epoch"] if scored else None
+
+
+def _train(cfg: RunConfig, model, inputs: Inputs, train_samples: list[Sample], out: Path, world, progress: bool,
+           val: list[Sample] | None = None) -> tuple[int, list[dict]]:
+    """Train to ``cfg.epochs`` (or until ``cfg.patience`` epochs pass without a better validation
+    score, keeping the best epoch's weights); ``(epochs run, validation curve)``."""
     from tqdm import tqdm
 
     train = group_items(train_samples)
@@ -200,7 +254,7 @@ def _train(cfg: RunConfig, model, inputs: Inputs, train_samples: list[Sample], o
     if cfg.optimizer == "sgd":
         opt = torch.optim.SGD([p for p in model.parameters() if p.requires_grad], lr=opt.param_groups[0]["lr"],
                               momentum=0.9)
-    start = 0
+    start, curve, best = 0, [], None
     if ckpt.is_file():
         state = load_checkpoint(ckpt)
         if state.get("config") != cfg.to_json():
@@ -208,6 +262,10 @@ def _train(cfg: RunConfig, model, inputs: Inputs, train_samples: list[Sample], o
         model.load_state_dict(state["model"])
         opt.load_state_dict(state["optimizer"])
         start = int(state["epoch"])
+        curve = [dict(p) for p in state.get("curve", [])]
+        best = state.get("best")
+        if best is not None and cfg.patience is not None and start - int(best["epoch"]) >= cfg.patience:
+            start = cfg.epochs  # it had already stopped early
     B = cfg.batch_size
     if B % world.size:
         raise RunError(f"batch size {B} must be divisible by the {world.size} processes")
@@ -236,13 +294,30 @@ def _train(cfg: RunConfig, model, inputs: Inputs, train_samples: list[Sample], o
             total += loss.item()
             bar.set_postfix(loss=f"{total / (b + 1):.3f}")
         bar.close()
+        stop = False
+        if cfg.patience is not None and val and world.main:
+            point = {"epoch": epoch + 1, "train_loss": total / max(n_batches, 1), **_val_point(cfg, model, inputs, val)}
+            curve.append(point)
+            if best is None or point["score"] > best["score"]:
+                best = {"epoch": epoch + 1, "score": point["score"], "model": copy.deepcopy(model.state_dict())}
+            stop = epoch + 1 - int(best["epoch"]) >= cfg.patience
         if world.main:
             save_checkpoint(ckpt, {"model": model.state_dict(), "optimizer": opt.state_dict(),
-                                   "epoch": epoch + 1, "config": cfg.to_json()})
+                                   "epoch": epoch + 1, "config": cfg.to_json(), "curve": curve, "best": best})
             hold.reached("checkpoint")
         if world.size > 1:
-            torch.distributed.barrier()
-    return cfg.epochs
+            flag = torch.tensor([1.0 if stop else 0.0], device=world.device)
+            torch.distributed.broadcast(flag, 0)  # every process stops with the main one
+            stop = bool(flag.item())
+        if stop:
+            break
+    done = curve[-1]["epoch"] if curve else cfg.epochs
+    if best is not None:
+        model.load_state_dict(best["model"])
+        if world.main:  # the checkpoint's model is the kept one (what `tog infer` loads); nothing is left to resume
+            save_checkpoint(ckpt, {"model": best["model"], "optimizer": opt.state_dict(), "epoch": done,
+                                   "config": cfg.to_json(), "curve": curve, "best": best})
+    return done, curve
 
 
 class _Grouped(torch.nn.Module):

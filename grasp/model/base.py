@@ -24,7 +24,22 @@ import torch.nn.functional as F
 
 from .config import GCNGraspConfig
 from .errors import GraphMismatchError, InputError, UnknownNodeError
-from .inputs import encode
+from .inputs import encode_for
+from .probe import POSE_FEATURES
+
+
+def with_pose_features(points: torch.Tensor, cloud, grasps) -> torch.Tensor:
+    """``points`` with the probe's pose features of each grasp appended to every point row.
+
+    Shapes:
+        points: (M, N, C), cloud: (N', 3+), grasps: (M, 4, 4) or (4, 4) -> (M, N, C + 14)
+    """
+    from .probe import object_features
+
+    g = np.asarray(grasps.cpu() if isinstance(grasps, torch.Tensor) else grasps, dtype=float).reshape(-1, 4, 4)
+    c = cloud.cpu().numpy() if isinstance(cloud, torch.Tensor) else np.asarray(cloud)
+    f = torch.from_numpy(object_features(c, g)).to(points.dtype)  # (M, 14)
+    return torch.cat([points, f[:, None, :].expand(-1, points.shape[1], -1)], dim=-1)
 
 _KINDS = {"task": "task", "class": "object class"}
 
@@ -116,9 +131,29 @@ class GraspModel(nn.Module):
                 raise InputError(f"{len(t)} tasks but {len(c)} object classes")
         return torch.tensor(t, dtype=torch.long), torch.tensor(c, dtype=torch.long)
 
+    @property
+    def in_channels(self) -> int:
+        """Channels of an input point: xyz, the encoder's features, then the pose features if any."""
+        return 3 + self.cfg.encoder.in_features + (POSE_FEATURES if self.cfg.pose_features else 0)
+
+    def _pose_mlp(self, out_dim: int) -> None:
+        """With ``cfg.pose_features``: the MLP that adds the pose features to the shape embedding."""
+        if self.cfg.pose_features:
+            self.pose_mlp = nn.Sequential(nn.BatchNorm1d(POSE_FEATURES, momentum=self.cfg.encoder.bn_momentum),
+                                          nn.Linear(POSE_FEATURES, 128), nn.ReLU(inplace=True), nn.Linear(128, out_dim))
+
+    def shape(self, points: torch.Tensor) -> torch.Tensor:
+        """The shape embedding of encoded inputs: ``(B, N, in_channels) -> (B, D)``; with
+        ``pose_features`` their MLP image is added (they are the same on every point row)."""
+        if not self.cfg.pose_features:
+            return self.encoder(points)
+        c = 3 + self.cfg.encoder.in_features
+        return self.encoder(points[..., :c]) + self.pose_mlp(points[:, 0, c:])
+
     def check_inputs(self, points: torch.Tensor, task_idx: torch.Tensor, class_idx: torch.Tensor) -> None:
-        if points.dim() != 3 or points.shape[-1] != 4:
-            raise InputError(f"points must be (B, N, 4), got {tuple(points.shape)}")
+        c = self.in_channels
+        if points.dim() != 3 or (points.shape[-1] != c and self.reads_points):
+            raise InputError(f"points must be (B, N, {c}), got {tuple(points.shape)}")
         B, V = points.shape[0], len(self.node_names)
         for n, t in (("task_idx", task_idx), ("class_idx", class_idx)):
             if t.shape != (B,):
@@ -134,7 +169,7 @@ class GraspModel(nn.Module):
     def forward(self, points: torch.Tensor, task_idx: torch.Tensor, class_idx: torch.Tensor) -> torch.Tensor:
         """Shapes: points (B, N, 4), task_idx (B,), class_idx (B,) -> logits (B,)."""
         self.check_inputs(points, task_idx, class_idx)
-        return self.judge(self.encoder(points), task_idx, class_idx)
+        return self.judge(self.shape(points), task_idx, class_idx)
 
     def forward_grouped(self, points: torch.Tensor, group: torch.Tensor, task_idx: torch.Tensor,
                         class_idx: torch.Tensor) -> torch.Tensor:
@@ -150,7 +185,7 @@ class GraspModel(nn.Module):
         if group.dim() != 1 or group.dtype != torch.long or (group < 0).any() or (group >= points.shape[0]).any():
             raise InputError(f"group must be (B,) int64 indices into the {points.shape[0]} grasps")
         self.check_inputs(points[:1].expand(group.shape[0], -1, -1), task_idx, class_idx)
-        shape = self.encoder(points)  # (G, D)
+        shape = self.shape(points)  # (G, D)
         return self.judge(shape[group], task_idx, class_idx)  # (B,)
 
     # ---- training ------------------------------------------------------------------------------
@@ -188,14 +223,16 @@ class GraspModel(nn.Module):
         """
         dev = self.device
         t, c = (x.to(dev) for x in self.node_indices(task, object_class))
-        enc = encode(cloud, grasps, self.cfg.encoder.num_points, seed)
+        enc_points = encode_for(self.cfg.encoder, cloud, grasps, seed)
+        if self.cfg.pose_features:
+            enc_points = with_pose_features(enc_points, cloud, grasps)
         was_training = self.training
         self.eval()
         try:
             out = []
             with torch.inference_mode():
-                for i in range(0, enc.points.shape[0], batch_size):
-                    p = enc.points[i:i + batch_size].to(dev)  # (b, n+7, 4)
+                for i in range(0, enc_points.shape[0], batch_size):
+                    p = enc_points[i:i + batch_size].to(dev)  # (b, n+7, 4)
                     b = p.shape[0]
                     out.append(torch.sigmoid(self(p, t.expand(b), c.expand(b))))
         finally:

@@ -20,7 +20,7 @@ from .config import GCNGraspConfig
 from .embeddings import NodeTable
 from .errors import ConfigError
 from .gcngrasp import evaluator
-from .pointnet2 import PointNet2Encoder
+from .pointnet import build_encoder
 
 SHAPE_DIM = 300  # D of the paper when no text table fixes it
 
@@ -35,9 +35,10 @@ class SGN(GraspModel):
 
     def __init__(self, cfg: GCNGraspConfig, adjacency, shape_dim: int = SHAPE_DIM):
         super().__init__(cfg, adjacency)
-        self.encoder = PointNet2Encoder(cfg.encoder, shape_dim)
+        self.encoder = build_encoder(cfg.encoder, shape_dim)
         self.embed = nn.Embedding(adjacency.num_nodes, cfg.sgn_embed_dim)  # (V, E) learned
         self.head = evaluator(shape_dim + 2 * cfg.sgn_embed_dim, cfg.gcn_hidden, cfg.evaluator_layers)
+        self._pose_mlp(shape_dim)
 
     def semantic(self, task_idx: torch.Tensor, class_idx: torch.Tensor) -> torch.Tensor:
         return torch.cat([self.embed(task_idx), self.embed(class_idx)], dim=-1)  # (B, 2E)
@@ -69,9 +70,10 @@ class SGNWordEmbedding(SGN):
         GraspModel.__init__(self, cfg, adjacency)
         dw = node_embeddings.shape[1]
         shape_dim = shape_dim or dw
-        self.encoder = PointNet2Encoder(cfg.encoder, shape_dim)
+        self.encoder = build_encoder(cfg.encoder, shape_dim)
         self.nodes = NodeTable(node_embeddings, trainable=cfg.finetune_embeddings)
         self.head = evaluator(shape_dim + 2 * dw, cfg.gcn_hidden, cfg.evaluator_layers)
+        self._pose_mlp(shape_dim)
 
     def semantic(self, task_idx: torch.Tensor, class_idx: torch.Tensor) -> torch.Tensor:
         return torch.cat([self.nodes(task_idx), self.nodes(class_idx)], dim=-1)  # (B, 2Dw)

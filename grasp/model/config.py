@@ -39,6 +39,12 @@ class EncoderConfig:
     in_features: int = 1  # per-point features besides xyz: the 0/1 gripper indicator
     bn_momentum: float = 0.1  # BatchNorm momentum in every shared FC / FC layer
     dropout: float = 0.0  # dropout before the last FC of the head (0 = none, as in the paper)
+    kind: str = "pointnet2"  # "pointnet2" (the paper's MSG encoder) | "pointnet" (shared MLP + max-pool, no grouping)
+    frame: str = "object"  # "object": object frame + 7 gripper points (paper) | "gripper": cloud in the grasp frame
+    local_points: int = 0  # gripper frame: of num_points, this many nearest to the grasp centre (the local crop)
+    frame_scale: float = 0.25  # gripper frame: metres per input unit
+    context: str = "gripper"  # gripper frame: global points in the "gripper" frame or the object's "principal" frame
+    mlp: tuple[int, ...] = (64, 128, 256)  # pointnet: widths of the shared per-point MLP
 
 
 @dataclass(frozen=True)
@@ -54,6 +60,12 @@ class GCNGraspConfig:
     evaluator_layers: int = 3  # FC layers of the evaluator: K -> K ... -> 1, then a sigmoid
     sgn_embed_dim: int = 300  # width of the learned task / class embeddings of the SGN baseline
     finetune_embeddings: bool = False  # train the node text embeddings (False: frozen, as in the paper)
+    fusion: str = "graph"  # how task and class reach the score: "graph" (paper: evaluator on the grasp node
+    #   after the GCN) | "nodes" (GCN over the knowledge graph alone; evaluator on [shape | task node | class node])
+    augment: str = "paper"  # training augmentation, a name in grasp.model.inputs.AUGMENTATIONS
+    pose_features: bool = False  # join the geometry probe's 14 pose features (grasp.model.probe.object_features),
+    #   through a small MLP, to the shape embedding before the task and class are fused (they ride as extra
+    #   input channels after the encoder's: points (B, N, 3 + in_features + 14))
     lr: float = 1e-4  # Adam learning rate suggested to the trainer
     weight_decay: float = 0.0  # Adam weight decay suggested to the trainer
 
@@ -77,6 +89,18 @@ class GCNGraspConfig:
         return GCNGraspConfig(encoder=enc, gcn_hidden=64, gcn_layers=6, lr=1e-3)
 
     @staticmethod
+    def fast() -> "GCNGraspConfig":
+        """The best recipe of the research of issue 14 (not yet at its targets): a local crop (128 points
+        of the 8 cm ball about the grasp centre, in the grasp's frame) plus global context (128 object
+        points and the 7 gripper points in the object's principal-axis frame), a PointNet with one
+        max-pool per kind of point, mild augmentation (the jaw-swap symmetry, small jitter, <= 20 %
+        dropout), and FiLM: the GCN's task and class node embeddings (with their own text
+        embeddings) scale and shift the shape features."""
+        enc = EncoderConfig(num_points=256, kind="pointnet", frame="gripper", local_points=128, in_features=2,
+                            mlp=(64, 128, 256), fc=(256,), context="principal")
+        return GCNGraspConfig(encoder=enc, gcn_hidden=128, gcn_layers=2, fusion="film", augment="mild", lr=1e-3)
+
+    @staticmethod
     def tiny() -> "GCNGraspConfig":
         """Unit-test size: a few MFLOP per grasp."""
         enc = EncoderConfig(
@@ -93,7 +117,11 @@ class GCNGraspConfig:
         return replace(self, **changes)
 
 
-PRESETS = {"paper": GCNGraspConfig.paper, "cpu": GCNGraspConfig.cpu, "tiny": GCNGraspConfig.tiny}
+FUSIONS = ("graph", "nodes", "film")  # GCNGraspConfig.fusion
+AUGMENT_NAMES = ("paper", "mild", "none")  # the keys of grasp.model.inputs.AUGMENTATIONS (torch-free copy)
+
+PRESETS = {"paper": GCNGraspConfig.paper, "cpu": GCNGraspConfig.cpu, "fast": GCNGraspConfig.fast,
+           "tiny": GCNGraspConfig.tiny}
 
 
 def preset(name: str) -> GCNGraspConfig:

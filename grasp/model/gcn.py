@@ -182,6 +182,32 @@ class KnowledgeGCN(nn.Module):
         return hg
 
 
+class NodeGCN(nn.Module):
+    """Kipf-Welling GCN over the knowledge graph alone: ``H^{l+1} = ReLU(Â H^l W^l + b^l)``.
+
+    Used by GCNGrasp's ``fusion="nodes"``: one pass per batch gives every node an embedding of
+    its text and its graph neighbourhood (a held-out task is described by the classes it is used
+    for and its Is-A / Used-For neighbours), which the evaluator reads for the sample's task and
+    class.  Independent of the grasp, so it costs one (V, K) product per layer per step instead of
+    one per (grasp, task) pair.
+
+    Shapes:
+        node_x: (V, D) -> (V, K)
+    """
+
+    def __init__(self, a: torch.Tensor, in_dim: int, hidden: int = 128, layers: int = 2):
+        super().__init__()
+        self.register_buffer("a_hat", normalize_adjacency(a.float()), persistent=False)  # (V, V) dense
+        dims = [in_dim] + [hidden] * layers
+        self.layers = nn.ModuleList([nn.Linear(dims[i], dims[i + 1]) for i in range(layers)])
+
+    def forward(self, node_x: torch.Tensor) -> torch.Tensor:
+        h = node_x
+        for lin in self.layers:
+            h = F.relu(self.a_hat @ lin(h))  # (V, K)
+        return h
+
+
 def replicated_forward(gcn: KnowledgeGCN, node_x: torch.Tensor, grasp_x: torch.Tensor,
                        task_idx: torch.Tensor, class_idx: torch.Tensor, all_nodes: bool = False,
                        sparse: bool = True) -> torch.Tensor:

@@ -14,8 +14,8 @@ from .base import GraspModel, node_table
 from .config import GCNGraspConfig
 from .embeddings import NodeTable
 from .errors import ConfigError
-from .gcn import KnowledgeGCN, adjacency_matrix
-from .pointnet2 import PointNet2Encoder
+from .gcn import KnowledgeGCN, NodeGCN, adjacency_matrix
+from .pointnet import build_encoder
 
 
 def evaluator(in_dim: int, hidden: int, layers: int) -> nn.Sequential:
@@ -57,12 +57,34 @@ class GCNGrasp(GraspModel):
                               f"{adjacency.num_nodes} nodes")
         D = node_embeddings.shape[1]
         self.nodes = NodeTable(node_embeddings, trainable=cfg.finetune_embeddings)
-        self.encoder = PointNet2Encoder(cfg.encoder, D)
-        self.gcn = KnowledgeGCN(adjacency_matrix(adjacency, cfg.edge_weight), D + 1, cfg.gcn_hidden,
-                                cfg.gcn_layers, bias=cfg.gcn_bias, sparse=cfg.gcn_sparse)
-        self.evaluator = evaluator(cfg.gcn_hidden, cfg.gcn_hidden, cfg.evaluator_layers)
+        self.encoder = build_encoder(cfg.encoder, D)
+        a = adjacency_matrix(adjacency, cfg.edge_weight)
+        if cfg.fusion == "graph":
+            self.gcn = KnowledgeGCN(a, D + 1, cfg.gcn_hidden, cfg.gcn_layers, bias=cfg.gcn_bias,
+                                    sparse=cfg.gcn_sparse)
+            self.evaluator = evaluator(cfg.gcn_hidden, cfg.gcn_hidden, cfg.evaluator_layers)
+        elif cfg.fusion == "nodes":
+            self.gcn = NodeGCN(a, D, cfg.gcn_hidden, cfg.gcn_layers)
+            self.evaluator = evaluator(D + 2 * cfg.gcn_hidden, cfg.gcn_hidden, cfg.evaluator_layers)
+        elif cfg.fusion == "film":
+            K = cfg.gcn_hidden
+            self.gcn = NodeGCN(a, D, K, cfg.gcn_layers)
+            self.semantic = nn.Sequential(nn.Linear(2 * (K + D), K), nn.ReLU(inplace=True), nn.Linear(K, 2 * K))
+            self.shape_in = nn.Sequential(nn.Linear(D, K), nn.ReLU(inplace=True))
+            self.evaluator = evaluator(K, K, cfg.evaluator_layers)
+        else:
+            raise ConfigError(f"fusion must be 'graph', 'nodes' or 'film', not {cfg.fusion!r}")
+        self._pose_mlp(D)
 
     def judge(self, g: torch.Tensor, task_idx: torch.Tensor, class_idx: torch.Tensor) -> torch.Tensor:
         """g: (B, D) shape embedding -> grasp node input; -> (B,) logits."""
+        if self.cfg.fusion == "film":  # task and class modulate the shape features (Perez et al. 2018)
+            x = self.nodes()  # (V, D)
+            h = torch.cat([self.gcn(x), x], dim=-1)  # (V, K + D): graph neighbourhood + the node's own text
+            gamma, beta = self.semantic(torch.cat([h[task_idx], h[class_idx]], dim=-1)).chunk(2, dim=-1)  # (B, K) x2
+            return self.evaluator(torch.relu(self.shape_in(g) * (1 + gamma) + beta)).squeeze(-1)
+        if self.cfg.fusion == "nodes":
+            h = self.gcn(self.nodes())  # (V, K) once per batch
+            return self.evaluator(torch.cat([g, h[task_idx], h[class_idx]], dim=-1)).squeeze(-1)
         z = self.gcn(self.nodes(), g, task_idx, class_idx)  # (B, K) grasp node after L layers
         return self.evaluator(z).squeeze(-1)  # (B,) logits

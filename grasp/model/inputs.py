@@ -181,3 +181,149 @@ def augment(points: torch.Tensor, aug: Augmentation = Augmentation(),
         keep = xyz[torch.arange(B), first].unsqueeze(1).expand(-1, N, -1)  # (B, N, 3)
         xyz = torch.where(drop.unsqueeze(-1), keep, xyz)
     return torch.cat([xyz, ind], dim=-1)
+
+
+# ---------------------------------------------------------------------------------------------
+# Gripper-frame encoding (as grasp evaluators such as GPD / PointNetGPD see a grasp)
+
+CROP_RADIUS = 0.08  # metres: a ball about the grasp centre holding the closing region (half opening 0.07)
+
+
+def gripper_crop(xyz: torch.Tensor, grasps: torch.Tensor, n_local: int, radius: float = CROP_RADIUS,
+                 seed: int = 0) -> torch.Tensor:
+    """``n_local`` cloud points drawn from the ball of ``radius`` about each grasp centre (the
+    nearest ones when the ball holds fewer), in the gripper frame (metres); seeded, so a trainer
+    can compute it once per grasp.
+
+    Shapes:
+        xyz: (N, 3), grasps: (M, 4, 4) -> (M, n_local, 3)
+    """
+    rot, trans = grasps[:, :3, :3].float(), grasps[:, :3, 3].float()
+    d = torch.cdist(trans, xyz)  # (M, N)
+    g = torch.Generator().manual_seed(seed)
+    key = torch.where(d <= radius, torch.rand(d.shape, generator=g), 1.0 + d)  # in the ball: random order first
+    near = key.topk(min(n_local, xyz.shape[0]), dim=1, largest=False).indices  # (M, k)
+    if near.shape[1] < n_local:
+        near = torch.cat([near, near[:, :1].expand(-1, n_local - near.shape[1])], dim=1)
+    return (xyz[near] - trans[:, None]) @ rot  # (M, n_local, 3)
+
+
+def principal_axes(xyz: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """``(mean (3,), axes (3, 3))`` of a cloud's principal-axis frame (:func:`grasp.model.probe.principal_frame`);
+    a trainer computes it once per object and passes it to :func:`encode_gripper` as ``frame``.
+
+    Shapes:
+        xyz: (N, 3) -> (3,), (3, 3)
+    """
+    from grasp.model.probe import principal_frame
+
+    return xyz.mean(0), torch.as_tensor(principal_frame(xyz.double().numpy())[0], dtype=xyz.dtype)
+
+
+def encode_gripper(cloud, grasps, n_points: int = 256, n_local: int = 128, scale: float = 0.25,
+                   seed: int | torch.Generator | None = 0, crop: torch.Tensor | None = None,
+                   context: str = "gripper", frame: tuple[torch.Tensor, torch.Tensor] | None = None) -> torch.Tensor:
+    """The object cloud expressed in each grasp's own frame: a local crop plus global context.
+
+    For each grasp: ``n_local`` object points nearest to the grasp centre (the closing region and
+    its surroundings) and ``n_points - n_local`` points drawn from the whole cloud (where the grasp
+    lies on the object), all in the gripper frame (approach +x, closing y) divided by ``scale``
+    metres, so the input is invariant to the object's pose and no rotation augmentation is
+    needed. Channels: xyz, 1 inside the closing region, 1 for the local crop. ``crop``: the
+    :func:`gripper_crop` of these grasps when already computed. ``context="principal"``: the global
+    points and the 7 gripper control points (last channel 2) are expressed in the object's
+    principal-axis frame instead (axes by decreasing variance, signs by the third moment; pose
+    invariant as well), which tells directly where along the object the hand is.
+
+    Shapes:
+        cloud: (N, 3+), grasps: (4, 4) or (M, 4, 4) -> (M, n_points, 5)
+    """
+    from grasp.geometry import DEFAULT_HAND
+
+    cloud = _as_tensor(cloud, "cloud", ndim=(2,))
+    if cloud.shape[1] < 3 or cloud.shape[0] == 0:
+        raise InputError(f"cloud must be (N, 3+) with N > 0, got shape {tuple(cloud.shape)}")
+    grasps = _as_tensor(grasps, "grasps", last=(4, 4), ndim=(2, 3))
+    if grasps.dim() == 2:
+        grasps = grasps.unsqueeze(0)
+    if grasps.shape[0] == 0:
+        raise InputError("no grasps given")
+    if not 0 <= n_local <= n_points:
+        raise InputError(f"n_local must be in [0, n_points], got {n_local} of {n_points}")
+    g = make_generator(seed)
+    xyz = cloud[:, :3]
+    rot, trans = grasps[:, :3, :3], grasps[:, :3, 3]  # (M, 3, 3), (M, 3)
+    glob = resample(xyz, n_points - n_local, g)  # (n_g, 3) shared by the M grasps
+    M = grasps.shape[0]
+    if context == "principal":
+        mean, axes = principal_axes(xyz) if frame is None else frame  # (3,), (3, 3)
+        gp = gripper_points(grasps)  # (M, 7, 3)
+        parts = [((glob - mean) @ axes).unsqueeze(0).expand(M, -1, -1), (gp - mean) @ axes]
+        flags = [torch.zeros(M, glob.shape[0]), torch.full((M, gp.shape[1]), 2.0)]
+    elif context == "gripper":
+        parts = [(glob.unsqueeze(0) - trans[:, None]) @ rot]  # (M, n_g, 3) gripper frame
+        flags = [torch.zeros(M, glob.shape[0])]
+    else:
+        raise InputError(f"context must be 'gripper' or 'principal', not {context!r}")
+    if n_local:
+        parts.append(gripper_crop(xyz, grasps, n_local) if crop is None else crop)
+        flags.append(torch.ones(grasps.shape[0], n_local))
+    local = torch.cat(parts, dim=1)  # (M, n, 3) metres, gripper frame
+    region = DEFAULT_HAND.closing_region()
+    lo, hi = torch.tensor(region.lo, dtype=local.dtype), torch.tensor(region.hi, dtype=local.dtype)
+    inside = ((local >= lo) & (local <= hi)).all(dim=-1).float()  # (M, n)
+    if context == "principal":
+        inside = inside * (torch.cat(flags, dim=1) == 1)  # only the crop is in the gripper frame
+    return torch.cat([local / scale, inside.unsqueeze(-1), torch.cat(flags, dim=1).unsqueeze(-1)], dim=-1)
+
+
+def augment_gripper(points: torch.Tensor, aug: "Augmentation", seed: int | torch.Generator | None = None) -> torch.Tensor:
+    """Gripper-frame inputs: the hand's own symmetry (a half turn about the approach axis swaps
+    the jaws: y, z -> -y, -z) when ``aug.rotate != "none"``, jitter, and dropout of the global points.
+
+    Shapes:
+        points: (B, N, C) from :func:`encode_gripper` -> (B, N, C) new tensor
+    """
+    g = make_generator(seed)
+    B, N, _ = points.shape
+    xyz, rest = points[..., :3], points[..., 3:]
+    kind = rest[..., -1]  # (B, N) 0 global, 1 crop, 2 gripper points (principal context)
+    gripper_frame = (kind == 1) | ~(kind == 2).any(dim=1, keepdim=True)  # (B, N) points in the grasp frame
+    if aug.rotate != "none":
+        flip = (torch.rand(B, generator=g) < 0.5).float().mul(2).sub(1)  # (B,) +-1
+        f = torch.stack([torch.ones(B), flip, flip], dim=-1).unsqueeze(1)  # (B, 1, 3)
+        xyz = torch.where(gripper_frame.unsqueeze(-1), xyz * f, xyz)
+    if aug.jitter_sigma > 0:
+        noise = (torch.randn(B, N, 3, generator=g) * aug.jitter_sigma).clamp_(-aug.jitter_clip, aug.jitter_clip)
+        xyz = xyz + noise * (kind != 2).unsqueeze(-1)
+    if aug.dropout_max > 0:
+        glob = kind < 0.5  # (B, N) global points only
+        ratio = torch.rand(B, 1, generator=g) * aug.dropout_max
+        drop = (torch.rand(B, N, generator=g) < ratio) & glob
+        first = glob.float().argmax(dim=1)
+        keep = xyz[torch.arange(B), first].unsqueeze(1).expand(-1, N, -1)
+        xyz = torch.where(drop.unsqueeze(-1), keep, xyz)
+    return torch.cat([xyz, rest], dim=-1)
+
+
+AUGMENTATIONS = {
+    "paper": Augmentation(),  # SO(3), jitter 0.01, dropout up to 87.5 % (the PointNet++ reference values)
+    "mild": Augmentation(rotate="z", jitter_sigma=0.005, jitter_clip=0.02, dropout_max=0.2),
+    "none": Augmentation(rotate="none", jitter_sigma=0.0, dropout_max=0.0),
+}
+
+
+def encode_for(enc_cfg, cloud, grasps, seed: int | torch.Generator | None = 0, crop=None, frame=None) -> torch.Tensor:
+    """The model input of an encoder configuration (``enc_cfg.frame``): (M, N, 3 + in_features).
+    ``crop`` / ``frame``: the grasps' :func:`gripper_crop` and the cloud's :func:`principal_axes`
+    when already computed (gripper-frame encodings; the result is the same)."""
+    if enc_cfg.frame == "gripper":
+        return encode_gripper(cloud, grasps, enc_cfg.num_points, enc_cfg.local_points, enc_cfg.frame_scale, seed,
+                              crop, enc_cfg.context, frame)
+    return encode(cloud, grasps, enc_cfg.num_points, seed).points
+
+
+def augment_for(enc_cfg, points: torch.Tensor, aug: "Augmentation", seed=None) -> torch.Tensor:
+    if enc_cfg.frame == "gripper":
+        return augment_gripper(points, aug, seed)
+    return augment(points, aug, seed)

@@ -18,7 +18,7 @@ from .errors import ConfigError
 class ModelInfo:
     name: str  # the one spelling: CLI, RunConfig.model, run folder names, GraspModel.kind
     title: str  # as printed in the result tables
-    cls: str  # "module:Class" of the GraspModel subclass (imported on first use)
+    cls: str  # "module:Class" of the GraspModel subclass, or of the fit/predict class (imported on first use)
     text_embeddings: bool = False  # takes a (V, D) table of node text embeddings
     trainable: bool = True  # has weights to train (False: nothing to train, nothing to load for inference)
     graph_bound: bool = False  # learns one row per graph node: cannot score on a changed graph
@@ -26,6 +26,7 @@ class ModelInfo:
     graph_ablation: bool = False  # a study runs it on every graph variant (Table 3); others use the first variant
     in_default_study: bool = True  # part of `tog ablate`'s default --models
     table_rank: int = 100  # row order in the result tables (the paper's: baselines first)
+    network: bool = True  # a torch GraspModel (False: fitted on features by its own fit / predict, the probe)
 
     def load_class(self):
         """The model class (imports torch)."""
@@ -43,6 +44,8 @@ MODELS: dict[str, ModelInfo] = {
                   table_rank=2),
         ModelInfo("random", "Random", "grasp.model.baselines:RandomScorer", trainable=False, seed_averaged=True,
                   table_rank=0),
+        ModelInfo("probe", "Geometry probe", "grasp.model.probe:GeometryProbe", trainable=False, network=False,
+                  table_rank=-1),
     )
 }
 
@@ -80,6 +83,8 @@ def build_model(kind: str, cfg, adjacency, node_embeddings=None, seed: int = 0):
     Returns:
         a :class:`~grasp.model.base.GraspModel`.
     """
+    if not get(kind).network:
+        raise ConfigError(f"{get(kind).title} is not a network: fit it with its own class ({get(kind).cls})")
     return get(kind).load_class().build(cfg, adjacency, node_embeddings, seed)
 
 

@@ -33,11 +33,14 @@ def cfg(mini, **kw) -> RunConfig:
     return RunConfig(**base)
 
 
-@pytest.mark.parametrize("model", ["gcngrasp", "sgn", "sgn-we", "random"])
+@pytest.mark.parametrize("model", ["gcngrasp", "sgn", "sgn-we", "random", "probe"])
 def test_every_model_trains_and_records_its_inputs(mini, tmp_path, model):
     doc = run(cfg(mini, model=model), tmp_path / model, progress=False)
     for level in ("instance", "class", "task"):
         assert 0.0 <= doc["metrics"][level]["mAP"] <= 100.0
+    for m in ("within_task", "same_grasp"):
+        d = doc["discrimination"][m]
+        assert d["groups"] > 0 and 0.0 <= d["ci"][0] <= d["auc"] <= d["ci"][1] <= 1.0
     assert doc["graph"]["nodes"] == 155 and doc["graph"]["edges"] == 799 and len(doc["graph"]["digest"]) == 64
     assert doc["data"]["objects"] == 8 and doc["versions"]["torch"]
     assert doc["config"]["model"] == model and "git_commit" in doc["code"]

@@ -28,15 +28,21 @@ def mini(tmp_path_factory) -> Path:
 def small(mini, **kw) -> StudyConfig:
     run = RunConfig(preset="tiny", epochs=1, batch_size=8, train_samples=16, data=str(mini))
     base = dict(models=("gcngrasp", "sgn", "random"), variants=("tasks+wordnet", "wordnet"), splits=("instance",),
-                folds=(0, 1, 2, 3), run=run)
+                ablation_splits=("instance",), folds=(0, 1, 2, 3), run=run)
     base.update(kw)
     return StudyConfig(**base)
 
 
 def test_plan_is_the_grid():
-    plan = StudyConfig(splits=("task", "class")).plan()
-    per_split = 3 * 4 + 1 * 4 + 1 * 4 + RANDOM_SEEDS * 4  # gcngrasp x 3 variants, sgn, sgn-we, random x 5 seeds
-    assert len(plan) == 2 * per_split and len({r.name for r in plan}) == len(plan)
+    plan = StudyConfig(splits=("task", "class"), ablation_splits=("task",)).plan()
+    # gcngrasp x 3 variants on the ablation split (task) and 1 elsewhere, sgn, sgn-we, random x 5 seeds, probe
+    per_split = 1 * 4 + 1 * 4 + RANDOM_SEEDS * 4 + 1 * 4
+    assert len(plan) == 2 * per_split + (3 + 1) * 4 and len({r.name for r in plan}) == len(plan)
+    assert {r.variant for r in plan if r.split == "class"} == {"tasks+wordnet"}
+    both = StudyConfig(splits=("task", "class"), ablation_splits=("task", "class")).plan()
+    assert len(both) == 2 * (per_split + 3 * 4)
+    default = StudyConfig().plan()
+    assert {r.split for r in default} == {"instance", "task"} and {r.model for r in default} >= {"probe", "gcngrasp"}
 
 
 def test_study_tables_and_charts(mini, tmp_path):
@@ -47,8 +53,12 @@ def test_study_tables_and_charts(mini, tmp_path):
     assert "Table 2, held-out instance" in md and "Table 3, knowledge-graph ablation" in md
     assert "| GCNGrasp | *" in md  # the held-out metric is marked
     assert "| wordnet | 155 | 106 |" in md and "| tasks+wordnet | 155 | 799 |" in md
+    assert "within-task grasp AUC" in md and "same-grasp task AUC" in md
     rows = list(csv.DictReader((out / "table2.csv").open()))
     assert {r["model"] for r in rows} == {"Random", "SGN", "GCNGrasp"}
+    for r in rows:  # the discrimination figures with their CIs, beside mAP
+        assert 0.0 <= float(r["within_task"]) <= 1.0 and len(json.loads(r["within_task_ci"])) == 2
+        assert r["same_grasp"] and r["same_grasp_spread"]
     assert (out / "ap_per_class.png").stat().st_size > 1000 and (out / "tables.json").is_file()
     res = json.loads((out / "results.json").read_text())["results"]
     rnd = next(r for r in res if r["model"] == "random")

@@ -40,7 +40,7 @@ def _batch(model, cloud, grasps, task, cls):
     return enc.points, t.expand(len(grasps)), c.expand(len(grasps))
 
 
-@pytest.mark.parametrize("kind", list(MODELS))
+@pytest.mark.parametrize("kind", [n for n, m in MODELS.items() if m.network])  # the probe: tests/model/test_probe.py
 def test_every_model_forward_loss_score(kind, adj, emb, cloud, grasps):
     torch.manual_seed(0)
     model = build_model(kind, CFG, adj, emb)

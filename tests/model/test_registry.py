@@ -18,15 +18,20 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_one_spelling_everywhere(adj, emb):
-    assert list(registry.MODELS) == ["gcngrasp", "sgn", "sgn-we", "random"]
+    assert list(registry.MODELS) == ["gcngrasp", "sgn", "sgn-we", "random", "probe"]
     for name, info in registry.MODELS.items():
+        if not info.network:  # the geometry probe is fitted by its own class, never built as a network
+            with pytest.raises(ConfigError, match="Geometry probe is not a network"):
+                build_model(name, CFG, adj, emb)
+            assert info.load_class().kind == name
+            continue
         model = build_model(name, CFG, adj, emb)
         assert info.name == name and model.kind == name and isinstance(model, info.load_class())
     assert registry.canonical("SGN_WE") == registry.canonical("sgn-we") == "sgn-we"
-    with pytest.raises(ConfigError, match="unknown model 'pointnet'; choose one of: gcngrasp, sgn, sgn-we, random"):
+    with pytest.raises(ConfigError, match="unknown model 'pointnet'; choose one of: gcngrasp, sgn, sgn-we, random, probe"):
         registry.get("pointnet")
-    assert registry.table_order() == ["random", "sgn", "sgn-we", "gcngrasp"]  # the paper's Table 2 rows
-    assert registry.default_study() == ("gcngrasp", "sgn", "sgn-we", "random")
+    assert registry.table_order() == ["probe", "random", "sgn", "sgn-we", "gcngrasp"]  # the paper's Table 2 rows, probe first
+    assert registry.default_study() == ("gcngrasp", "sgn", "sgn-we", "random", "probe")
 
 
 def test_reading_the_names_imports_no_torch():
@@ -65,7 +70,7 @@ def test_adding_a_model_is_one_entry(monkeypatch, adj, tmp_path):
     RunConfig(model="probe-x").validate()
     plan = StudyConfig(models=("probe-x", "random"), variants=("tasks+wordnet", "tasks")).plan()
     assert {r.model for r in plan} == {"probe-x", "random"} and {r.variant for r in plan if r.model == "probe-x"} == {"tasks+wordnet"}
-    assert registry.table_order() == ["random", "sgn", "probe-x", "sgn-we", "gcngrasp"]
+    assert registry.table_order() == ["probe", "random", "sgn", "probe-x", "sgn-we", "gcngrasp"]
     level = {"mAP": 50.0, "spread_seeds": 0.0, "spread_folds": 1.0}
     rows = table2([{"model": "probe-x", "variant": "tasks+wordnet", "split": "task",
                     "instance": level, "class": level, "task": level}])
@@ -75,4 +80,4 @@ def test_adding_a_model_is_one_entry(monkeypatch, adj, tmp_path):
             "r.MODELS['probe-x'] = r.ModelInfo('probe-x', 'Probe', 'grasp.model.baselines:SGN'); "
             "from cli.main import main; main(['train', '--help'])")
     r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
-    assert "gcngrasp|sgn|sgn-we|random|probe-x" in r.stdout.replace("\n", "").replace(" ", ""), r.stdout
+    assert "gcngrasp|sgn|sgn-we|random|probe|probe-x" in r.stdout.replace("\n", "").replace(" ", ""), r.stdout

@@ -1,0 +1,98 @@
+"""Early stopping on validation AUC: the curve is recorded, the best epoch's model is kept, a
+killed run resumes to the same result; the discrimination metrics reach `tog eval`."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import torch
+
+from grasp.experiments.checkpoint import load_checkpoint
+from grasp.experiments.config import RunConfig
+from grasp.experiments.errors import RunError
+from grasp.experiments.train import read_predictions, run
+from tests.data.conftest import write_miniature
+from tests.helpers import HeldJob
+
+ROOT = Path(__file__).resolve().parents[2]
+TOG = [sys.executable, "-m", "cli.main"]
+
+
+@pytest.fixture(scope="module")
+def mini(tmp_path_factory) -> Path:
+    return write_miniature(tmp_path_factory.mktemp("stop") / "release")
+
+
+def cfg(mini, **kw) -> RunConfig:
+    base = dict(model="gcngrasp", preset="fast", split="instance", fold=0, epochs=5, batch_size=8,
+                train_samples=48, data=str(mini), patience=2, lr=3e-3)
+    base.update(kw)
+    return RunConfig(**base)
+
+
+def test_the_best_epoch_is_kept_and_the_curve_recorded(mini, tmp_path):
+    doc = run(cfg(mini), tmp_path / "a", progress=False)
+    curve = doc["train"]["curve"]
+    assert [p["epoch"] for p in curve] == list(range(1, doc["train"]["epochs"] + 1))
+    assert all({"train_loss", "within_task", "same_grasp", "score"} <= set(p) for p in curve)
+    best = max(curve, key=lambda p: (p["score"], -p["epoch"]))
+    assert doc["train"]["best_epoch"] == best["epoch"]
+    stopped_early = doc["train"]["epochs"] < 5
+    assert stopped_early == (doc["train"]["epochs"] - best["epoch"] >= 2)
+    # the kept model is the best epoch's: a run capped at that epoch without early stopping scores the same
+    capped = run(cfg(mini, epochs=best["epoch"], patience=None), tmp_path / "b", progress=False)
+    pa, pb = (read_predictions(tmp_path / x / "predictions.tsv") for x in "ab")
+    assert [r["score"] for r in pa] == [r["score"] for r in pb]
+    assert capped["train"]["curve"] == [] and capped["train"]["best_epoch"] is None
+    state = load_checkpoint(tmp_path / "a" / "checkpoint.pt")
+    assert state["best"]["epoch"] == best["epoch"] and state["curve"] == curve
+    for k, v in state["best"]["model"].items():  # the checkpoint's model (what `tog infer` loads) is the kept one
+        if isinstance(v, torch.Tensor):
+            assert torch.equal(v, state["model"][k]), k
+
+
+def test_patience_is_validated():
+    with pytest.raises(RunError, match="patience must be >= 1"):
+        RunConfig(patience=0).validate()
+    with pytest.raises(RunError, match="augmentation must be one of paper, mild, none"):
+        RunConfig(augment="heavy").validate()
+
+
+def _cmd(mini, out):
+    return TOG + ["train", "--model", "gcngrasp", "--split", "instance", "--preset", "fast", "--epochs", "4",
+                  "--patience", "3", "--batch-size", "8", "--train-samples", "48", "--data", str(mini), "--quiet",
+                  "-o", str(out)]
+
+
+def test_kill_9_with_early_stopping_resumes_to_the_same_model(mini, tmp_path):
+    ref = tmp_path / "ref"
+    assert subprocess.run(_cmd(mini, ref), cwd=ROOT, capture_output=True).returncode == 0
+    out = tmp_path / "killed"
+    HeldJob(_cmd(mini, out), "checkpoint", 2, cwd=ROOT).kill()
+    assert load_checkpoint(out / "checkpoint.pt")["epoch"] == 2 and not (out / "metrics.json").exists()
+    r = subprocess.run(_cmd(mini, out), cwd=ROOT, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    a, b = (json.loads((d / "metrics.json").read_text()) for d in (ref, out))
+    assert a["train"]["curve"] == b["train"]["curve"] and a["metrics"] == b["metrics"]
+    assert a["discrimination"] == b["discrimination"]
+    sa, sb = (load_checkpoint(d / "checkpoint.pt")["best"]["model"] for d in (ref, out))
+    for k in sa:
+        if isinstance(sa[k], torch.Tensor):
+            assert torch.allclose(sa[k], sb[k], atol=1e-6), k
+
+
+def test_eval_prints_and_emits_the_discrimination_metrics(mini, tmp_path):
+    out = tmp_path / "p"
+    assert subprocess.run(TOG + ["train", "--model", "probe", "--split", "instance", "--data", str(mini), "--quiet",
+                                 "-o", str(out)], cwd=ROOT, capture_output=True).returncode == 0
+    r = subprocess.run(TOG + ["eval", str(out), "--json"], cwd=ROOT, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(r.stdout)
+    assert doc["config"]["model"] == "probe"
+    assert set(doc["discrimination"]) == {"within_task", "same_grasp"}
+    assert all(len(v["ci"]) == 2 and v["groups"] > 0 for v in doc["discrimination"].values())
+    text = subprocess.run(TOG + ["eval", str(out)], cwd=ROOT, capture_output=True, text=True)
+    assert text.returncode == 0 and "within-task" in text.stdout and "same-grasp" in text.stdout

@@ -1,0 +1,85 @@
+"""The `fast` recipe: gripper-frame crop + principal-frame context, PointNet encoder, FiLM fusion."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from grasp.model import build_model, preset
+from grasp.model.inputs import AUGMENTATIONS, augment_for, encode_for, gripper_crop
+from grasp.model.pointnet import PointNetEncoder
+
+CFG = preset("fast")
+
+
+@pytest.fixture
+def cloud():
+    return torch.as_tensor(np.random.default_rng(0).normal(size=(600, 3)) * [0.1, 0.03, 0.02], dtype=torch.float32)
+
+
+@pytest.fixture
+def grasps():
+    rng = np.random.default_rng(1)
+    g = np.tile(np.eye(4), (5, 1, 1))
+    g[:, :3, 3] = rng.normal(size=(5, 3)) * [0.08, 0.01, 0.01]
+    return torch.as_tensor(g, dtype=torch.float32)
+
+
+def test_the_crop_lies_about_the_grasp_centre_in_its_frame(cloud, grasps):
+    crop = gripper_crop(cloud, grasps, 64)
+    assert crop.shape == (5, 64, 3)
+    assert float(crop.norm(dim=-1).max()) <= 0.08 + 1e-6  # the 8 cm ball, centred on the grasp
+
+
+def test_encoding_shapes_and_kinds(cloud, grasps):
+    enc = CFG.encoder
+    p = encode_for(enc, cloud, grasps, seed=0)
+    assert p.shape == (5, enc.num_points + 7, 3 + enc.in_features)
+    kinds = p[0, :, -1]
+    assert int((kinds == 1).sum()) == enc.local_points and int((kinds == 2).sum()) == 7
+    assert torch.equal(p, encode_for(enc, cloud, grasps, seed=0))  # seeded
+    a = augment_for(enc, p, AUGMENTATIONS["mild"], seed=3)
+    assert a.shape == p.shape and torch.equal(a[..., 3:], p[..., 3:]) and not torch.equal(a, p)
+
+
+@pytest.mark.parametrize("kind", ["gcngrasp", "sgn", "sgn-we"])
+def test_fast_models_forward_and_backward(kind, adj, emb, cloud, grasps):
+    torch.manual_seed(0)
+    model = build_model(kind, CFG, adj, emb)
+    assert isinstance(model.encoder, PointNetEncoder)
+    pts = encode_for(CFG.encoder, cloud, grasps, seed=0)
+    t, c = model.node_indices("pour", "mug.n.04")
+    logits = model(pts, t.expand(5), c.expand(5))
+    assert logits.shape == (5,) and torch.isfinite(logits).all()
+    model.loss(logits, torch.tensor([1, 0, 1, 0, 1])).backward()
+    grads = [p.grad for p in model.encoder.parameters() if p.requires_grad]
+    assert grads and all(g is not None and torch.isfinite(g).all() for g in grads)
+    if kind == "gcngrasp":  # FiLM: the task changes the score of the same grasp
+        assert model.cfg.fusion == "film" and model.gcn.layers[0].weight.grad is not None
+        model.eval()
+        other, _ = model.node_indices("cut", "mug.n.04")
+        assert not torch.allclose(model(pts, t.expand(5), c.expand(5)), model(pts, other.expand(5), c.expand(5)))
+    s = model.score(cloud.numpy(), grasps.numpy(), "pour", "mug")
+    assert s.shape == (5,) and ((s >= 0) & (s <= 1)).all()
+
+
+def test_pose_features_join_the_shape_embedding(adj, emb, cloud, grasps):
+    from grasp.model.base import with_pose_features
+    from grasp.model.probe import POSE_FEATURES
+
+    cfg = CFG.with_(pose_features=True)
+    torch.manual_seed(0)
+    model = build_model("gcngrasp", cfg, adj, emb)
+    pts = with_pose_features(encode_for(cfg.encoder, cloud, grasps, seed=0), cloud, grasps)
+    assert pts.shape[-1] == 3 + cfg.encoder.in_features + POSE_FEATURES == model.in_channels
+    t, c = model.node_indices("pour", "mug.n.04")
+    logits = model(pts, t.expand(5), c.expand(5))
+    model.loss(logits, torch.tensor([1, 0, 1, 0, 1])).backward()
+    assert model.pose_mlp[1].weight.grad is not None and float(model.pose_mlp[1].weight.grad.abs().sum()) > 0
+    model.eval()
+    moved = pts.clone()
+    moved[..., -POSE_FEATURES:] += 1.0  # the score reads the pose features
+    assert not torch.allclose(model(pts, t.expand(5), c.expand(5)), model(moved, t.expand(5), c.expand(5)))
+    assert model.score(cloud.numpy(), grasps.numpy(), "pour", "mug").shape == (5,)
+    with pytest.raises(Exception, match="points must be"):
+        model(pts[..., :-1], t.expand(5), c.expand(5))
