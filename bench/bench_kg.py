@@ -9,7 +9,7 @@ a loop that interleaves the three commands (so a busy machine slows them alike):
 hand-written pyoxigraph script (load the Turtle, ask the same SPARQL) and `python -c pass`. Also
 which heavy modules the process imports (none of rdflib, networkx, torch, open3d is the target)
 and the heaviest imports from `python -X importtime`.
-Latency: median over n calls of affords / used_for / stats on each backend (the SPARQL one
+Latency: median over n calls of affords / used_for / stats / a one-edge edit on each backend (the SPARQL one
 against a real `oxigraph serve` on 127.0.0.1), in one process, after the first call.
 """
 from __future__ import annotations
@@ -99,6 +99,16 @@ def cold_start(n: int) -> dict:
             "heavy_modules_imported": imported, "top_imports_us": top[:8]}
 
 
+def _edit_cycle():
+    """Endless one-edge changes: add a user Used-For edge knife.n.01 -> drink, then remove it."""
+    from kg.records import ChangeSet, Edge
+
+    edge = Edge("knife.n.01", "used_for", "drink", "user")
+    while True:
+        yield ChangeSet(add_edges=[edge])
+        yield ChangeSet(remove_edges=[edge])
+
+
 def latency(n: int) -> dict:
     import kg
     from kg.cache import read_ontology
@@ -116,13 +126,17 @@ def latency(n: int) -> dict:
                 if name in ("oxigraph", "sparql"):
                     g.replace(data)
                 row = {}
+                edits = _edit_cycle()
                 for label, fn in {
                     "open+load": lambda: (g._invalidate(), g.data()),
                     "affords": lambda: g.affords("mug.n.04"),
                     "affords (inherited)": lambda: g.affords("vessel.n.03"),
                     "used_for": lambda: g.used_for("scoop"),
                     "stats": lambda: g.stats("tasks+wordnet"),
+                    "edit (link/unlink)": lambda: g.apply(next(edits)),
                 }.items():
+                    if label.startswith("edit") and not g.backend.writable:
+                        continue
                     fn()
                     ts = []
                     for _ in range(n):
@@ -154,10 +168,11 @@ def main() -> None:
     print("heaviest imports (self+children, us): " + ", ".join(f"{m} {t}" for t, m in cs["top_imports_us"][:6]))
     if not args.cold_only:
         res["latency_ms"] = latency(args.n)
-        print("\n| backend | open+load | affords | affords (inherited) | used_for | stats |")
-        print("|---|---|---|---|---|---|")
+        print("\n| backend | open+load | affords | affords (inherited) | used_for | stats | edit (link/unlink) |")
+        print("|---|---|---|---|---|---|---|")
+        cols = ("open+load", "affords", "affords (inherited)", "used_for", "stats", "edit (link/unlink)")
         for name, row in res["latency_ms"].items():
-            print(f"| {name} | " + " | ".join(f"{v:.2f} ms" for v in row.values()) + " |")
+            print(f"| {name} | " + " | ".join(f"{row[k]:.2f} ms" if k in row else "-" for k in cols) + " |")
     if args.out:
         Path(args.out).write_text(json.dumps(res, indent=2))
 

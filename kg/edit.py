@@ -127,12 +127,17 @@ def remove_task(data: KGData, task: str) -> ChangeSet:
     return ChangeSet(remove_nodes=[t], remove_edges=[e for e in data.edges.values() if e.tail == t.name or e.head == t.name])
 
 
-def accept(proposals, method: str) -> ChangeSet:
-    """Store generator proposals as edges of source ``generated:<method>`` with their scores."""
-    return ChangeSet(add_edges=[
-        Edge(p.head, p.relation, p.tail, V.GENERATED_PREFIX + method,
-             None if p.score is None else float(p.score), p.evidence) for p in proposals
-    ])
+def accept(proposals, method: str, existing: KGData | None = None) -> ChangeSet:
+    """Store generator proposals as edges of source ``generated:<method>`` with their scores.
+
+    With ``existing`` (the graph the change will be applied to), a proposal whose edge is already
+    there (same head, relation, tail and source) is left out: accepting the same suggestions
+    twice, or importing a file again, adds nothing and keeps the stored scores.
+    """
+    present = existing.edges if existing is not None else {}
+    edges = (Edge(p.head, p.relation, p.tail, V.GENERATED_PREFIX + method,
+                  None if p.score is None else float(p.score), p.evidence) for p in proposals)
+    return ChangeSet(add_edges=[e for e in edges if e.key not in present])
 
 
 def validate(data: KGData) -> list[str]:

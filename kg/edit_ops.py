@@ -196,8 +196,7 @@ def _import_edges(data: KGData, op: dict) -> tuple[ChangeSet, dict]:
         path.write_text("\n".join(lines) + "\n", encoding="utf-8")
         proposals, unresolved = read_edges(path, data)
     kept = [p for p in proposals if p.score is None or float(p.score) >= min_score]
-    cs = edit.accept(kept, source)
-    cs.add_edges = [e for e in cs.add_edges if e.key not in data.edges]
+    cs = edit.accept(kept, source, existing=data)
     return cs, {"imported": len(cs.add_edges), "below_min_score": len(proposals) - len(kept),
                 "unresolved": [u.to_json() for u in unresolved]}
 

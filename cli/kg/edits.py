@@ -209,8 +209,7 @@ def suggest(ctx, cls, task, top_k, min_score, method, accept, as_json):
         tname = g.resolve(task, ("task",)) if task else None
         proposals = generators.get(method).propose(data, head=head, task=tname, top_k=top_k, min_score=min_score)
         if accept and proposals:
-            cs = edit.accept(proposals, method)
-            cs.add_edges = [e for e in cs.add_edges if e.key not in data.edges]
+            cs = edit.accept(proposals, method, existing=data)
             g.apply(cs)
     rows = [{"head": p.head, "relation": p.relation, "tail": p.tail, "score": round(float(p.score), 4),
              "evidence": p.evidence} for p in proposals]
@@ -240,8 +239,7 @@ def import_edges(ctx, path, min_score, source_name, as_json):
         data = g.data()
         proposals, unresolved = import_file.read_edges(path, data)
         kept = [p for p in proposals if p.score is None or float(p.score) >= min_score]
-        cs = edit.accept(kept, source_name)
-        cs.add_edges = [e for e in cs.add_edges if e.key not in data.edges]
+        cs = edit.accept(kept, source_name, existing=data)
         if cs:
             g.apply(cs)
     if as_json:

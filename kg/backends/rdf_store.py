@@ -13,6 +13,7 @@ from rdflib import URIRef
 
 from kg import vocab as V
 from kg.backends.base import Backend
+from kg.errors import UnknownNodeError
 from kg.rdf import edge_quads, from_triples, node_quads, to_quads, update_text
 from kg.records import ChangeSet, Edge, KGData
 
@@ -66,15 +67,39 @@ class RDFStoreBackend(Backend):
         self.check_writable()
         if not changes:
             return
-        current = self.load() if (changes.remove_edges or changes.add_edges) else KGData()
-        types = {n.name: n.type for n in current.nodes.values()}
-        types.update({n.name: n.type for n in changes.remove_nodes})
+        types = {n.name: n.type for n in changes.remove_nodes}
         types.update({n.name: n.type for n in changes.add_nodes})
+        ends = {name for e in changes.remove_edges + changes.add_edges for name in (e.head, e.tail)}
+        types.update(self._node_types(ends - types.keys()))
+        missing = sorted(ends - types.keys())
+        if missing:
+            raise UnknownNodeError(missing[0])
         remove = [q for n in changes.remove_nodes for q in node_quads(n)]
         remove += [q for e in changes.remove_edges for q in edge_quads(e, types)]
         add = [q for n in changes.add_nodes for q in node_quads(n)]
         add += [q for e in changes.add_edges for q in edge_quads(e, types)]
         self._write(remove, add)
+
+    def _node_types(self, names: set[str]) -> dict[str, str]:
+        """The stored node type of each of ``names`` (those not stored are left out), in one SELECT.
+
+        A node's IRI is its name under the prefix of its type, so the candidate IRIs of the names
+        are asked for their ``rdf:type`` in the tog graphs; a class beats a concept (as in ``load``).
+        """
+        if not names:
+            return {}
+        by_iri = {V.node_iri(n, t): n for n in names for t in V.NODE_TYPES}
+        values = " ".join(f"<{i}>" for i in sorted(by_iri))
+        rows = self._select(
+            f"SELECT DISTINCT ?s ?t WHERE {{ VALUES ?s {{ {values} }} GRAPH ?g {{ ?s <{V.RDF_TYPE}> ?t }} "
+            f'FILTER(STRSTARTS(STR(?g), "{V.SOURCE_PREFIX}")) }}'
+        )
+        found: dict[str, set[str]] = {}
+        for s, t in rows:
+            node_type = V.TYPE_BY_IRI.get(str(t))
+            if node_type is not None:
+                found.setdefault(by_iri[str(s)], set()).add(node_type)
+        return {name: next(t for t in V.NODE_TYPES if t in ts) for name, ts in found.items()}
 
     def replace(self, data: KGData) -> None:
         """Drop every tog graph and insert ``data``, in one transaction."""

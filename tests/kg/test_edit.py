@@ -4,6 +4,7 @@ from __future__ import annotations
 import pytest
 
 import kg
+import kg.records
 from kg import edit
 from kg.errors import ReadOnlyError, TogError, UnknownNodeError
 from kg.records import Edge, Node
@@ -49,6 +50,49 @@ def test_generated_edges_round_trip_with_scores(filled):
     assert g.stats("tasks+wordnet+generated", min_score=0.6)["edges"] == 800
     assert g.stats("tasks+wordnet+generated", min_score=0.3)["edges"] == 801
     assert g.stats("tasks+wordnet")["edges"] == 799
+    g.close()
+
+
+def test_accept_leaves_out_edges_already_in_the_graph(filled):
+    _, g = filled
+    from collections import namedtuple
+
+    Proposal = namedtuple("Proposal", "head relation tail score evidence")
+    first = [Proposal("mug.n.04", "used_for", "stir", 0.72, "embedding: mug ~ stir")]
+    g.apply(edit.accept(first, "embedding", existing=g.data()))
+    again = [Proposal("mug.n.04", "used_for", "stir", 0.10, "rescored"),
+             Proposal("knife.n.01", "used_for", "pour", 0.31, "embedding: knife ~ pour")]
+    cs = edit.accept(again, "embedding", existing=g.data())
+    assert [e.key for e in cs.add_edges] == [("knife.n.01", "used_for", "pour", "generated:embedding")]
+    assert len(edit.accept(again, "embedding").add_edges) == 2  # without existing= every proposal is kept
+    g.apply(cs)
+    edges = g.data().edges
+    assert edges[("mug.n.04", "used_for", "stir", "generated:embedding")].score == pytest.approx(0.72)
+    assert ("knife.n.01", "used_for", "pour", "generated:embedding") in edges
+
+
+@pytest.mark.parametrize("store", ["rdflib", "oxigraph"])
+def test_rdf_store_edges_between_stored_nodes_of_every_type(tmp_path, shipped, store):
+    """An RDF store finds the types of the stored ends of an edge (the IRI depends on the type)."""
+    spec = f"rdflib:{tmp_path / 'kg.trig'}" if store == "rdflib" else f"oxigraph:{tmp_path / 'store'}"
+    g = kg.open(spec, create=True)
+    g.replace(shipped)
+    g.apply(kg.records.ChangeSet(add_nodes=[Node("mug_1", "instance", "mug 1", "instances")]))
+    before = g.data()
+    concept = next(n for n in before.nodes.values() if n.type == "concept" and n.name != "entity.n.01")
+    change = kg.records.ChangeSet(add_edges=[
+        Edge("mug_1", "instance_of", "mug.n.04", "instances"),  # instance -> class
+        Edge(concept.name, "used_for", "pour", "user"),  # concept -> task
+        Edge("mug.n.04", "is_a", "entity.n.01", "user"),  # class -> concept
+    ], remove_edges=[next(e for e in before.edges.values() if e.relation == "used_for")])
+    g.apply(change)
+    g.close()
+    g = kg.open(spec)
+    assert g.data().edges == change.apply_to(before).edges
+    with pytest.raises(UnknownNodeError, match="teleport"):  # an end stored nowhere: nothing is written
+        g.apply(kg.records.ChangeSet(add_edges=[Edge("mug.n.04", "used_for", "teleport", "user"),
+                                                Edge("mug.n.04", "used_for", "drink", "user")]))
+    assert g.data().edges == change.apply_to(before).edges
     g.close()
 
 

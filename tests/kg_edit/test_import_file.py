@@ -66,3 +66,39 @@ def test_jsonl_import_with_generations(shipped, tmp_path):
 def test_missing_file(shipped, tmp_path):
     with pytest.raises(ImportFormatError, match="no such file"):
         read_edges(tmp_path / "nope.tsv", shipped)
+
+
+@pytest.mark.parametrize("store", ["ttl", "oxigraph"])
+def test_cli_import_and_accept_twice_store_each_edge_once(tmp_path, store):
+    """`tog kg import-edges` / `suggest --accept` leave out the edges already in the graph
+    (kg.edit.accept(..., existing=data)): a second run adds nothing and keeps the stored scores."""
+    from click.testing import CliRunner
+
+    import kg
+    from cli.main import cli
+
+    spec = str(tmp_path / "my.ttl") if store == "ttl" else f"oxigraph:{tmp_path / 'store'}"
+
+    def run(*args):
+        r = CliRunner().invoke(cli, ["--kg", spec, *args], catch_exceptions=False)
+        return r.exit_code, r.output
+
+    assert run("kg", "init")[0] == 0
+    f = tmp_path / "comet.tsv"
+    f.write_text("knife\tUsedFor\tcut\t0.95\nbowl\tIsA\tcontainer\t0.7\n")
+    code, out = run("kg", "import-edges", str(f), "--json")
+    assert code == 0 and json.loads(out)["imported"] == 2
+    f.write_text("knife\tUsedFor\tcut\t0.10\nladle\tUsedFor\tscoop\t0.6\n")
+    code, out = run("kg", "import-edges", str(f), "--json")
+    assert code == 0 and json.loads(out)["imported"] == 1  # knife -> cut is already there
+    g = kg.open(spec)
+    edges = g.data().edges
+    assert edges[("knife.n.01", "used_for", "cut", "generated:comet")].score == pytest.approx(0.95)
+    assert ("ladle.n.01", "used_for", "scoop", "generated:comet") in edges
+    if store == "oxigraph":  # the stored annotation has one score (re-adding the edge would add a second)
+        from kg import vocab as V
+
+        iri = V.edge_iri("knife.n.01", "used_for", "cut", "generated:comet")
+        res = g.sparql(f"SELECT ?s WHERE {{ GRAPH ?g {{ <{iri}> <{V.P_SCORE}> ?s }} }}")
+        assert [float(r[0].toPython()) for r in res.rows] == [pytest.approx(0.95)]
+    g.close()
