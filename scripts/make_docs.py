@@ -130,7 +130,7 @@ def main(argv: list[str] | None = None) -> int:
 
     study_dir = Path(args.work) / f"study-{record['generator_digest'][:12]}-{code_key()}"
     t1 = time.time()
-    run_study(StudyConfig(), study_dir, progress=True)
+    run_study(StudyConfig(), study_dir, progress=True, jobs=2)  # as `tog ablate` (make demo) runs it
     t_study = time.time() - t1
     rep = write_report(study_dir)
     (DOCS / "default_study_results.md").write_text(rep["markdown"], encoding="utf-8")

@@ -15,8 +15,7 @@ HELDOUT_EDGES = ("all", "train")
 # the default study (grasp.experiments.study.StudyConfig; here so that the CLI reads them without numpy)
 STUDY_VARIANTS = ("tasks+wordnet", "tasks", "wordnet")  # graph variants of GCNGrasp (the first: every model's)
 STUDY_SPLITS = ("instance", "task")  # held-out settings
-STUDY_ABLATION_SPLITS = ()  # held-out settings on which GCNGrasp runs every variant (Table 3): none by
-#   default, to keep `make demo` within 20 minutes (`tog ablate --ablation-splits task` adds them)
+STUDY_ABLATION_SPLITS = ("task",)  # held-out settings on which GCNGrasp runs every variant (Table 3)
 _TYPES = {"str": (str,), "int": (int,), "float": (int, float), "bool": (bool,), "None": (type(None),)}
 
 

@@ -43,6 +43,9 @@ def test_plan_is_the_grid():
     assert len(both) == 2 * (per_split + 3 * 4)
     default = StudyConfig().plan()
     assert {r.split for r in default} == {"instance", "task"} and {r.model for r in default} >= {"probe", "gcngrasp"}
+    assert {r.variant for r in default if r.split == "instance"} == {"tasks+wordnet"}
+    assert len({r.variant for r in default if r.split == "task" and r.model == "gcngrasp"}) == 3
+    assert all(r.preset == "fast" and r.patience and r.epochs for r in default)
 
 
 def test_study_tables_and_charts(mini, tmp_path):
