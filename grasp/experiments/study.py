@@ -11,7 +11,8 @@ from pathlib import Path
 import numpy as np
 
 from grasp.experiments import discrimination
-from grasp.experiments.config import STUDY_ABLATION_SPLITS, STUDY_SPLITS, STUDY_VARIANTS, RunConfig, read_json
+from grasp.experiments.config import CONFIG, STUDY_ABLATION_SPLITS, STUDY_SPLITS, STUDY_VARIANTS, RunConfig, read_json
+from grasp.experiments.errors import RunError
 from grasp.experiments.metrics import LEVELS, summary
 from grasp.experiments.train import read_predictions, run, write_json
 from grasp.model.registry import default_study
@@ -72,6 +73,10 @@ def run_study(study: StudyConfig, out: str | Path, *, progress: bool = True, job
     plan = study.plan()
     write_json(out / "study.json", {"study": study.to_json(), "runs": [r.name for r in plan]})
     data = procedural.ensure(study.run.data, progress=progress)
+    for cfg in plan:  # a folder of an earlier study with other settings must not lend it its results
+        if (out / "runs" / cfg.name / CONFIG).is_file() and RunConfig.read(out / "runs" / cfg.name) != cfg:
+            raise RunError(f"{out / 'runs' / cfg.name} holds a run of other settings (an earlier study?); "
+                           f"use another folder (-o) or remove {out / 'runs'}")
     todo = [cfg for cfg in plan if not (out / "runs" / cfg.name / "metrics.json").is_file()]
     bar = tqdm(total=len(plan), initial=len(plan) - len(todo), desc="study", unit="run", disable=not progress)
     if jobs <= 1 or len(todo) <= 1:

@@ -97,3 +97,15 @@ def test_parallel_runs_give_the_same_results_as_one_after_another(mini, tmp_path
         a, b = (read_predictions(tmp_path / x / "runs" / cfg.name / "predictions.tsv") for x in ("one", "two"))
         assert [r["score"] for r in a] == [r["score"] for r in b], cfg.name
     assert [r["instance"] for r in one["results"]] == [r["instance"] for r in two["results"]]
+
+
+def test_a_folder_of_an_earlier_study_with_other_settings_is_refused(mini, tmp_path):
+    from dataclasses import replace
+
+    from grasp.experiments.errors import RunError
+
+    study = small(mini, models=("random",), folds=(0,))
+    run_study(study, tmp_path / "s", progress=False)
+    other = replace(study, run=replace(study.run, eval_points_seed=7))
+    with pytest.raises(RunError, match="holds a run of other settings"):
+        run_study(other, tmp_path / "s", progress=False)
