@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import hashlib
+import os
 import json
 import platform
 import re
@@ -130,7 +131,7 @@ def main(argv: list[str] | None = None) -> int:
 
     study_dir = Path(args.work) / f"study-{record['generator_digest'][:12]}-{code_key()}"
     t1 = time.time()
-    run_study(StudyConfig(), study_dir, progress=True, jobs=2)  # as `tog ablate` (make demo) runs it
+    run_study(StudyConfig(), study_dir, progress=True, jobs=min(2, os.cpu_count() or 1))  # as `tog ablate` runs it
     t_study = time.time() - t1
     rep = write_report(study_dir)
     (DOCS / "default_study_results.md").write_text(rep["markdown"], encoding="utf-8")
@@ -144,7 +145,7 @@ def main(argv: list[str] | None = None) -> int:
         f"| default study, {len(runs)} runs (0 for runs already finished) | {t_study / 60:.1f} min |\n"
         f"| training time recorded by the runs | {train_s / 60:.1f} min |\n"
         f"\nMachine: {platform.machine()}, {platform.processor() or 'unknown CPU'}, "
-        f"{__import__('os').cpu_count()} logical CPUs; dataset digest `{record['generator_digest'][:16]}`.\n"
+        f"{os.cpu_count()} logical CPUs; dataset digest `{record['generator_digest'][:16]}`.\n"
     )
     (DOCS / "default_study_timing.md").write_text(timing, encoding="utf-8")
 
