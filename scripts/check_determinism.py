@@ -29,15 +29,26 @@ SETUPS = {
     "1 BLAS/OpenMP thread": {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"},
     "OpenBLAS Prescott kernels (SSE3)": {"OPENBLAS_CORETYPE": "Prescott"},
     "OpenBLAS Haswell kernels (AVX2)": {"OPENBLAS_CORETYPE": "Haswell"},
+    "cloud with 1e-6 relative noise (another ray caster)": {"TOG_CHECK_CLOUD_NOISE": "1e-6"},
     "numpy SIMD at the x86-64-v2 baseline": {"NPY_DISABLE_CPU_FEATURES": "AVX2 FMA3 AVX512F AVX512CD AVX512_SKX "
                                              "AVX512_CLX AVX512_CNL AVX512_ICL AVX512_SPR F16C"},
 }
 
 CHILD = r"""
-import hashlib, json, sys, tempfile
+import hashlib, json, os, sys, tempfile
 from pathlib import Path
 import numpy as np
 from grasp.data import procedural
+eps = float(os.environ.get("TOG_CHECK_CLOUD_NOISE", "0"))
+if eps:  # a stand-in for another CPU's ray caster: relative noise on every cloud coordinate
+    import grasp.objects.views as views
+    fused = views.fused_cloud
+    def noisy(*a, **k):
+        c, parts = fused(*a, **k)
+        c = c.copy()
+        c[:, :3] *= 1 + eps * np.random.default_rng(7).standard_normal(c[:, :3].shape)
+        return c, parts
+    views.fused_cloud = noisy
 plan = procedural.object_plan(procedural.PRESETS["default"], 0)
 idx = json.loads(sys.argv[1])
 out = Path(tempfile.mkdtemp())
@@ -115,6 +126,7 @@ def main(argv=None) -> int:
     ap.add_argument("--json", default=None, help="write the full comparison here")
     ap.add_argument("--include", default="basket,coat_hanger,frying_pan",
                     help="also every object whose class lemma is one of these (hard shapes near the sampler's limits)")
+    ap.add_argument("--only", default=None, help="run only the reference and the set-ups whose name holds this")
     ap.add_argument("--train", action="store_true", help="also compare a small training run across torch set-ups")
     args = ap.parse_args(argv)
     if args.objects == 0:
@@ -131,7 +143,9 @@ def main(argv=None) -> int:
         idx |= {i for i, p in enumerate(plan) if p.name.split("_", 1)[1] in wanted}
     idx = sorted(idx)
     results = {}
-    for name, extra in SETUPS.items():
+    for i, (name, extra) in enumerate(SETUPS.items()):
+        if args.only and i > 0 and args.only not in name:
+            continue
         env = {k: v for k, v in os.environ.items() if k not in ("OPENBLAS_CORETYPE", "NPY_DISABLE_CPU_FEATURES")}
         env.update(extra)
         r = subprocess.run([sys.executable, "-c", CHILD, json.dumps(idx)], cwd=ROOT, env=env, capture_output=True,
