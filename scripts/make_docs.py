@@ -61,19 +61,36 @@ def read_block(text: str, name: str) -> str | None:
     return m.group(2) if m else None
 
 
+STUDY_CODE = ("grasp", "kg", "ontologies")  # what decides a study's numbers (not the docs or scripts)
+
+
 def code_key() -> str:
-    """Names the code a study ran: the commit plus any uncommitted change to tracked files."""
+    """Names the code a study ran: the committed trees of the packages that decide its numbers,
+    plus any uncommitted change to them."""
     try:
-        head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True, check=True).stdout
-        diff = subprocess.run(["git", "diff", "HEAD"], cwd=ROOT, capture_output=True, text=True, check=True).stdout
+        head = "".join(subprocess.run(["git", "rev-parse", f"HEAD:{p}"], cwd=ROOT, capture_output=True, text=True,
+                                      check=True).stdout for p in STUDY_CODE)
+        diff = subprocess.run(["git", "diff", "HEAD", "--", *STUDY_CODE], cwd=ROOT, capture_output=True, text=True,
+                              check=True).stdout
     except (OSError, subprocess.CalledProcessError):
         return f"nogit-{time.time_ns()}"  # no reuse without a way to name the code
     return hashlib.sha256((head + diff).encode()).hexdigest()[:12]
 
 
+def cpu_name() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown CPU"
+
+
 def dataset_table(s: dict, short: dict[str, int]) -> str:
     labels = s["stage2_labels"]
-    pos, neg = labels.get("1", 0), labels.get("0", 0)
+    pos = labels.get("1", 0)
+    neg = sum(v for k, v in labels.items() if k != "1")  # the release writes unsuitable as -1 (0 in some files)
     ta = s["task_agreement"]
     short_txt = ", ".join(f"{n} {k}" for n, k in sorted(short.items()))
     grasps = f"{s['grasps']}" + (f" (fewer than 25 where the sampler found fewer: {short_txt})" if short else " (25 per object)")
@@ -137,14 +154,24 @@ def main(argv: list[str] | None = None) -> int:
     (DOCS / "default_study_results.md").write_text(rep["markdown"], encoding="utf-8")
     for chart in rep["charts"]:
         shutil.copy(chart, DOCS / Path(chart).name)
+    # the times of the build and study that did the work, kept with the study so a rerun that finds
+    # everything done still reports them
+    record_file = study_dir / "make_docs_timing.json"
+    timed = json.loads(record_file.read_text()) if record_file.is_file() else {}
+    if t_data > 30 or "data_s" not in timed:
+        timed["data_s"] = t_data
+    if t_study > 30 or "study_s" not in timed:
+        timed["study_s"] = t_study
+    record_file.write_text(json.dumps(timed))
+    t_data, t_study = timed["data_s"], timed["study_s"]
     runs = [json.loads(p.read_text()) for p in sorted((study_dir / "runs").glob("*/metrics.json"))]
     train_s = sum(r["train"]["seconds"] for r in runs)
     timing = (
         "| what | time on the machine that ran `make docs` |\n|---|---|\n"
-        f"| dataset build (0 when it was already in the cache) | {t_data / 60:.1f} min |\n"
-        f"| default study, {len(runs)} runs (0 for runs already finished) | {t_study / 60:.1f} min |\n"
+        f"| dataset build | {t_data / 60:.1f} min |\n"
+        f"| default study, {len(runs)} runs, {min(2, os.cpu_count() or 1)} at a time | {t_study / 60:.1f} min |\n"
         f"| training time recorded by the runs | {train_s / 60:.1f} min |\n"
-        f"\nMachine: {platform.machine()}, {platform.processor() or 'unknown CPU'}, "
+        f"\nMachine: {platform.machine()}, {cpu_name()}, "
         f"{os.cpu_count()} logical CPUs; dataset digest `{record['generator_digest'][:16]}`.\n"
     )
     (DOCS / "default_study_timing.md").write_text(timing, encoding="utf-8")
