@@ -21,9 +21,10 @@ data_dir_argument = click.argument("data_dir", required=False, type=click.Path(f
 quiet_option = click.option("--quiet", is_flag=True, help="No progress bars.")
 
 # the names of grasp.data.procedural.PRESETS (that module imports numpy; tests/cli checks they agree)
-DATA_PRESETS = ("default", "tiny")
+DATA_PRESETS = ("default", "tiny", "tabletop", "tiny-tabletop")
 data_preset_option = click.option("--preset", type=click.Choice(DATA_PRESETS), default="default", show_default=True,
-                                  help="Dataset size: default (all 75 classes) or tiny (6 objects).")
+                                  help="Dataset: default (all 75 classes) or tiny (6 objects), fused scans; "
+                                       "tabletop / tiny-tabletop: one robot camera over a table.")
 
 
 def model_preset_option(f):

@@ -135,7 +135,7 @@ def resolve_names(g, task: str, obj: str, spec: str | None) -> tuple[str, str]:
 def infer(cloud, task: str, obj: str, *, run_dir: str | Path | None = None, kg_spec: str | None = None,
           object_index: int | None = None, bbox=None, voxel: float | None = None, remove_table: bool = True,
           scale: float = 1.0, n_candidates: int = N_CANDIDATES, n_scored: int = N_SCORED, seed: int = 0,
-          progress: bool = True) -> Inference:
+          progress: bool = True, viewpoint=None) -> Inference:
     """Run the pipeline on ``cloud``: a path (.ply, .pcd, .xyz, .npy) or an ``(N, 3|6)`` array (metres).
 
     ``run_dir`` is a ``tog train`` folder (default: :func:`ensure_default_model`); ``task`` and
@@ -144,9 +144,11 @@ def infer(cloud, task: str, obj: str, *, run_dir: str | Path | None = None, kg_s
     as ``(K, 4, 4)`` poses in the input frame with their ``(K,)`` scores in [0, 1], best first,
     the resolved task and class names, the segmented object, seconds per stage, the model and
     graph used and any warnings. Bad input raises :class:`~kg.errors.TogError` (one line).
+    Candidates come from :func:`grasp.candidates.tabletop_candidates` (table-aware sampling, kept for
+    coverage); ``viewpoint``: the camera centre(s) ``(3,)``/``(V, 3)`` in the cloud's frame, if known.
     """
     from grasp import scene
-    from grasp.sampler import sample_grasps, select
+    from grasp.candidates import tabletop_candidates
 
     t = {}
     warnings: list[str] = []
@@ -166,25 +168,11 @@ def infer(cloud, task: str, obj: str, *, run_dir: str | Path | None = None, kg_s
     task_name, cls = resolve_names(g, task, obj, kg_spec)
     t["model"] = time.perf_counter() - t0
 
-    t0 = time.perf_counter()
-    obj_cloud, info = scene.extract_object(pts, voxel=voxel, remove_table=remove_table, index=object_index,
-                                           bbox=bbox, seed=seed)
-    if info is not None and getattr(info, "plane", None) is None and remove_table:
-        warnings.append("no support plane found: the cloud was used as it is")
-    scene.check_object_extent(obj_cloud)
-    t["segmentation"] = time.perf_counter() - t0
-
-    t0 = time.perf_counter()
-    rng = np.random.default_rng(seed)
-    sub = obj_cloud[rng.choice(len(obj_cloud), size=min(4096, len(obj_cloud)), replace=False)]
-    found = sample_grasps(sub[:, :3], n=n_candidates, seed=seed)
-    if len(found.poses) == 0:
-        raise InferError("no stable grasp found on the object (is it larger than the 0.14 m gripper opening?)")
-    if len(found.poses) < n_candidates:
-        warnings.append(f"the sampler found {len(found.poses)} of {n_candidates} grasps")
-    keep = select(found.poses, min(n_scored, len(found.poses)), seed=seed)
-    candidates = found.poses[keep]
-    t["sampling"] = time.perf_counter() - t0
+    found = tabletop_candidates(pts, n_candidates=n_candidates, n_kept=n_scored, seed=seed, voxel=voxel,
+                                remove_table=remove_table, index=object_index, bbox=bbox, viewpoint=viewpoint)
+    obj_cloud, candidates = found.object_cloud, found.poses
+    t.update(found.timings)
+    warnings += found.warnings
 
     t0 = time.perf_counter()
     scores = model.score(obj_cloud, candidates, task_name, cls, seed=seed)

@@ -25,6 +25,7 @@ __all__ = [
     "validate_cloud",
     "voxel_downsample",
     "remove_plane",
+    "refine_plane",
     "cluster",
     "pick_object",
     "extract_object",
@@ -171,13 +172,18 @@ def remove_plane(
     min_fraction: float = 0.1,
     seed: int = 0,
     min_points: int = MIN_POINTS,
+    keep_above: float | None = None,
 ) -> tuple[np.ndarray, np.ndarray | None]:
     """Remove the dominant plane (the support surface) found by RANSAC.
 
     Returns ``(rest (M, C) float, plane (4,) float or None)`` with ``plane = (a, b, c, d)``,
-    ``ax + by + cz + d = 0``. A plane holding less than ``min_fraction`` of the points is not a
-    support surface and is left alone (``plane`` is None). Raises :class:`CloudError` when fewer
-    than ``min_points`` points are left off the plane (everything lies on one plane).
+    ``ax + by + cz + d = 0`` (with ``keep_above``: oriented so that the rest lies on its positive
+    side). A plane holding less than ``min_fraction`` of the points is not a support surface and
+    is left alone (``plane`` is None). ``distance`` is RANSAC's inlier distance; with
+    ``keep_above`` (metres, at most ``distance``) every point more than that above the plane is
+    kept, so that objects lying on the table keep their low points (a knife handle is 15 mm
+    tall). Raises :class:`CloudError` when fewer than ``min_points`` points are left off the plane
+    (everything lies on one plane).
     """
     import open3d as o3d
 
@@ -188,12 +194,34 @@ def remove_plane(
         return arr, None
     keep = np.ones(len(arr), bool)
     keep[np.asarray(inliers, int)] = False
+    if keep_above is not None:
+        model = refine_plane(arr[:, :3], np.asarray(model, float), float(distance))
+        h = arr[:, :3] @ model[:3] + model[3]
+        if keep.any() and np.median(h[keep]) < 0:  # the objects' side is the positive one
+            model, h = -model, -h
+        keep = h > float(keep_above)
     if keep.sum() < min_points:
         raise CloudError(
             f"{len(arr) - int(keep.sum())} of {len(arr)} points lie on one plane; "
             f"only {int(keep.sum())} are left for an object (at least {min_points} are needed)"
         )
     return arr[keep], np.asarray(model, float)
+
+
+def refine_plane(points: np.ndarray, plane: np.ndarray, distance: float, iterations: int = 3) -> np.ndarray:
+    """Least-squares refit of ``plane`` ``(4,)`` on the ``points`` ``(N, 3)`` within ``distance`` of
+    it (repeated): a better fit than RANSAC's three points, and the same plane whatever sample
+    open3d's threaded RANSAC happened to draw. Returns the unit-normal ``(4,)`` plane."""
+    p = np.asarray(plane, float) / np.linalg.norm(plane[:3])
+    for _ in range(iterations):
+        near = points[np.abs(points @ p[:3] + p[3]) <= distance]
+        if len(near) < 3:
+            break
+        c = near.mean(0)
+        n = np.linalg.svd(near - c, full_matrices=False)[2][2]
+        n = n if n @ p[:3] >= 0 else -n
+        p = np.r_[n, -n @ c]
+    return p
 
 
 def cluster(cloud: np.ndarray, eps: float = 0.01, min_points: int = 10, min_size: int = MIN_POINTS) -> list[np.ndarray]:
@@ -261,9 +289,11 @@ def extract_object(
     bbox: Sequence[float] | None = None,
     seed: int = 0,
     min_points: int = MIN_POINTS,
+    keep_above: float | None = None,
 ) -> tuple[np.ndarray, SceneInfo]:
     """The whole pipeline for a real capture: optional voxel down-sampling, table removal
-    (RANSAC), DBSCAN split and object choice (see :func:`pick_object`).
+    (RANSAC; with ``keep_above`` every point that far above the plane stays, see
+    :func:`remove_plane`), DBSCAN split and object choice (see :func:`pick_object`).
 
     Returns ``(object cloud (M, C) float, SceneInfo)``; the object keeps the input frame.
     """
@@ -274,7 +304,7 @@ def extract_object(
         info.n_after_voxel = len(arr)
         validate_cloud(arr, min_points=min_points, what=f"cloud after {voxel} m voxel down-sampling")
     if remove_table:
-        arr, plane = remove_plane(arr, distance=plane_distance, seed=seed, min_points=min_points)
+        arr, plane = remove_plane(arr, distance=plane_distance, seed=seed, min_points=min_points, keep_above=keep_above)
         info.plane = None if plane is None else [float(v) for v in plane]
         info.n_after_plane = len(arr)
     groups = cluster(arr, eps=eps, min_size=min_points)

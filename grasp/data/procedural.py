@@ -3,7 +3,9 @@
 For every object (the paper's instance counts per class: 190 objects, 75 classes):
 
 1. a part-labelled mesh of the class's shape family (:mod:`grasp.objects.catalog`), seeded per object;
-2. a cloud fused from simulated depth views with sensor noise, xyz + rgb (:mod:`grasp.objects.views`);
+2. a cloud fused from simulated depth views with sensor noise, xyz + rgb (:mod:`grasp.objects.views`),
+   or, with a ``tabletop`` preset, the robot's single view of the object on a table (the table
+   removed; grasps from the table-aware sampler given the table and the camera, kept for coverage);
 3. 600 stable grasps from the antipodal sampler, 25 kept by farthest point sampling;
 4. Stage-1 labels: the paper's Used-For table gives the positive tasks of the class, as many
    other tasks are sampled as negatives; three simulated annotators, majority vote;
@@ -49,13 +51,18 @@ class Preset:
     classes: tuple[str, ...] | None  # None: all 75 classes with the paper's instance counts
     per_class: int | None  # instances per class (None: the paper's counts)
     candidates: int = N_CANDIDATES
+    views: str = "fused"  # "fused": multi-view scans (the paper's); "tabletop": one robot camera over a table
 
 
+TINY_CLASSES = ("mug.n.04", "knife.n.01", "spatula.n.01", "bottle.n.01", "tongs.n.01", "cereal_bowl.n.01")
 PRESETS = {
     "default": Preset("default", None, None),
     # a few objects of different families, for tests and quick looks
-    "tiny": Preset("tiny", ("mug.n.04", "knife.n.01", "spatula.n.01", "bottle.n.01", "tongs.n.01",
-                            "cereal_bowl.n.01"), 1, candidates=300),
+    "tiny": Preset("tiny", TINY_CLASSES, 1, candidates=300),
+    # the robot's clouds: the object on a table seen by one camera, the table-aware sampler and the
+    # covering selection of tog infer (grasp.objects.views.tabletop_view, grasp.candidates)
+    "tabletop": Preset("tabletop", None, None, views="tabletop"),
+    "tiny-tabletop": Preset("tiny-tabletop", TINY_CLASSES, 1, candidates=300, views="tabletop"),
 }
 
 
@@ -148,27 +155,40 @@ def held_parts(points: np.ndarray, roles: np.ndarray, pose: np.ndarray, object_l
     return rules.HeldParts(share, dist, present)
 
 
-def build_object(plan: Planned, out: Path, candidates: int) -> dict:
-    """Build one object into ``out`` (its scan and side folders); returns its label record."""
+def build_object(plan: Planned, out: Path, candidates: int, views: str = "fused") -> dict:
+    """Build one object into ``out`` (its scan and side folders); returns its label record.
+    ``views``: ``"fused"`` (the paper's multi-view scans) or ``"tabletop"`` (one robot camera over
+    a table; the table-aware sampler with the table and the camera, the covering selection)."""
     from grasp.objects.catalog import make_instance
     from grasp.sampler import sample_grasps, select
-    from grasp.objects.views import fused_cloud
+    from grasp.objects.views import fused_cloud, tabletop_view
 
     name, synset, seed = plan.name, plan.synset, plan.seed
     rng = np.random.default_rng(seed)
     obj = make_instance(synset, seed)
-    cloud, point_parts = fused_cloud(obj, seed=seed)
+    if views == "tabletop":
+        cloud, point_parts, eyes = tabletop_view(obj, seed=seed)
+    else:
+        cloud, point_parts = fused_cloud(obj, seed=seed)
     centred = cloud.copy()
-    centred[:, :3] -= centred[:, :3].mean(axis=0)
+    mean = centred[:, :3].mean(axis=0)
+    centred[:, :3] -= mean
     sub = rng.choice(len(centred), size=min(SAMPLER_POINTS, len(centred)), replace=False)
     poses = np.zeros((0, 4, 4))
     from grasp.errors import NoGraspsError
     from grasp.sampler import SamplerConfig
 
     # hard shapes (wire, wide baskets): other seeds, then a larger seed budget, before giving up
-    for attempt, config in enumerate((None, None, SamplerConfig(max_seed_factor=10.0))):
+    configs, where = (None, None, SamplerConfig(max_seed_factor=10.0)), {}
+    if views == "tabletop":  # the table (z = lowest point of the object) and the camera, mean-centred
+        from grasp.candidates import tabletop_config
+
+        configs = (tabletop_config(), tabletop_config(), tabletop_config(max_seed_factor=10.0))
+        z_table = float(np.asarray(obj.mesh.vertices)[:, 2].min())
+        where = {"table": np.array([0.0, 0.0, 1.0, mean[2] - z_table]), "viewpoint": eyes - mean}
+    for attempt, config in enumerate(configs):
         try:
-            found = sample_grasps(centred[sub, :3], n=candidates, seed=seed + attempt, config=config)
+            found = sample_grasps(centred[sub, :3], n=candidates, seed=seed + attempt, config=config, **where)
         except NoGraspsError:
             continue
         poses = found.poses if len(found.poses) > len(poses) else poses
@@ -178,7 +198,13 @@ def build_object(plan: Planned, out: Path, candidates: int) -> dict:
         from kg.errors import TogError
 
         raise TogError(f"{name} ({synset}): the sampler found no grasp")
-    keep = select(poses, min(N_ANNOTATED, len(poses)), seed=seed)  # fewer only when the sampler finds fewer
+    k = min(N_ANNOTATED, len(poses))  # fewer only when the sampler finds fewer
+    if views == "tabletop":
+        from grasp.sampler.coverage import select_covering
+
+        keep = select_covering(poses, centred[sub, :3], k, seed=seed)
+    else:
+        keep = select(poses, k, seed=seed)
     chosen = poses[keep]
 
     role_names = list(rules.ROLES)
@@ -220,6 +246,8 @@ def build_object(plan: Planned, out: Path, candidates: int) -> dict:
               "mean_removed": cloud[:, :3].mean(axis=0).tolist(),
               "held": [{"share": h.share, "working_distance": h.working_distance} for h in held],
               "stage1": stage1, "stage2": stage2, "votes": votes, "candidates": int(len(poses))}
+    if views != "fused":
+        record["views"] = views
     (tmp_side / "parts.json").write_text(json.dumps(record), encoding="utf-8")
     for tmp, final in ((tmp_scan, out / "taskgrasp" / "scans" / name), (tmp_side, out / "synthetic" / name)):
         shutil.rmtree(final, ignore_errors=True)
@@ -228,8 +256,8 @@ def build_object(plan: Planned, out: Path, candidates: int) -> dict:
 
 
 def _build(args) -> dict:
-    plan, out, candidates = args
-    return build_object(plan, Path(out), candidates)
+    plan, out, candidates, views = args
+    return build_object(plan, Path(out), candidates, views)
 
 
 def _done(out: Path, name: str) -> dict | None:
@@ -271,7 +299,7 @@ def make(out: str | Path | None = None, preset: str = "default", seed: int = 0, 
         atomic_write(claim, json.dumps({"digest": digest, "preset": preset, "seed": seed}, indent=2))
     plan = object_plan(p, seed)
     records = {o.name: r for o in plan if (r := _done(out, o.name)) is not None}
-    todo = [(o, str(out), p.candidates) for o in plan if o.name not in records]
+    todo = [(o, str(out), p.candidates, p.views) for o in plan if o.name not in records]
     workers = workers or min(2, os.cpu_count() or 1)
     bar = tqdm(total=len(plan), initial=len(records), desc="building objects", unit="obj", disable=not progress)
     if todo:

@@ -11,12 +11,19 @@ shading and sensor noise; every point keeps the part label of the triangle it hi
     obj = grasp.objects.catalog.make_instance("mug.n.04", seed=0)
     cloud, labels = fused_cloud(obj)           # (N, 6) xyz + rgb 0..255, (N,) part labels
     image = render(obj)                         # (H, W, 3) uint8 picture (for contact sheets)
+
+:func:`tabletop_view` is the capture a robot has instead: the object standing on a table, turned
+about z at random, seen by one camera (about 0.55 m away, 40-65 degrees elevation, ~1 mm depth
+noise, :func:`cast_on_table`), the table removed as the segmentation would (points within
+``keep_above`` of it go with it): one side only, nothing below the object's outline.
 """
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["fused_cloud", "camera_poses", "render", "contact_sheet"]
+__all__ = ["fused_cloud", "tabletop_view", "cast_on_table", "camera_poses", "render", "contact_sheet", "VIEW_MODES"]
+
+VIEW_MODES = ("fused", "tabletop")  # the paper's fused multi-view scans; one robot camera over a table
 
 WIDTH, HEIGHT, FOCAL = 640, 480, 575.0  # a depth camera like the Kinect / RealSense at VGA
 MIN_POINTS, MAX_POINTS = 5_000, 20_000
@@ -237,3 +244,93 @@ def tabletop_scene(obj, seed: int = 0, table_half: float = 0.3, table_points: in
     table[:, :2] += pose[:2, 3]
     rgb = np.concatenate([cloud[:, 3:], np.full((table_points, 3), 120.0)])
     return np.c_[np.concatenate([xyz, table]), rgb], pose
+
+
+def cast_on_table(verts: np.ndarray, tris: np.ndarray, tri_normals: np.ndarray, rng: np.random.Generator,
+                  n_views: int = 1, distance: float = 0.55, elevation=(40.0, 65.0), noise: float = 0.001,
+                  second_view_azimuth=(60.0, 120.0)):
+    """Ray cast ``n_views`` (1 or 2) VGA depth images of a mesh (``verts (V, 3)``, ``tris (T, 3)``,
+    outward ``tri_normals (T, 3)``, standing on the table ``z = 0``) and the table.
+
+    The camera stands ``distance`` (+-10 %) from the mesh's centre at an elevation drawn in
+    ``elevation`` degrees and a random azimuth (a second one ``second_view_azimuth`` degrees
+    around), aimed at the centre with a small error. Depth noise is Gaussian along the ray
+    (``noise`` metres at 0.55 m, growing with the squared distance); grazing returns are lost.
+    Returns ``(points (N, 3) float, triangle (N,) int (-1: the table), eyes (V, 3) float)``."""
+    import open3d as o3d
+
+    if n_views not in (1, 2):
+        raise ValueError(f"n_views must be 1 or 2, got {n_views}")
+    if not (0 < elevation[0] <= elevation[1] < 90):
+        raise ValueError(f"elevation must be a range within (0, 90) degrees, got {elevation}")
+    lo, hi = verts.min(0), verts.max(0)
+    centre = (lo + hi) / 2
+    radius = float(np.linalg.norm(hi - lo) / 2)
+    scene = o3d.t.geometry.RaycastingScene()
+    scene.add_triangles(o3d.core.Tensor(verts.astype(np.float32)), o3d.core.Tensor(tris.astype(np.uint32)))
+    s = 2.0  # the table: a 4 m square at z = 0
+    table_v = np.array([[-s, -s, 0.0], [s, -s, 0.0], [s, s, 0.0], [-s, s, 0.0]], np.float32)
+    scene.add_triangles(o3d.core.Tensor(table_v), o3d.core.Tensor(np.array([[0, 1, 2], [0, 2, 3]], np.uint32)))
+    u, v = np.meshgrid(np.arange(WIDTH) + 0.5, np.arange(HEIGHT) + 0.5)
+    d_cam = np.stack([(u.ravel() - WIDTH / 2) / FOCAL, (v.ravel() - HEIGHT / 2) / FOCAL, np.ones(u.size)], 1)
+    d_cam /= np.linalg.norm(d_cam, axis=1, keepdims=True)
+    az0 = rng.uniform(0, 2 * np.pi)
+    pts, tri, eyes = [], [], []
+    for k in range(n_views):
+        az = az0 if k == 0 else az0 + np.radians(rng.uniform(*second_view_azimuth)) * rng.choice([-1, 1])
+        el = np.radians(rng.uniform(*elevation))
+        eye = centre + distance * rng.uniform(0.9, 1.1) * np.array([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)])
+        R = _look_at(eye, centre + rng.normal(0, 0.15 * radius, 3))
+        dirs = d_cam @ R.T
+        hit = scene.cast_rays(o3d.core.Tensor(np.concatenate([np.broadcast_to(eye, dirs.shape), dirs], 1).astype(np.float32)))
+        t = hit["t_hit"].numpy().astype(float)
+        ok = np.isfinite(t)
+        t, dirs_k, cos_axis = t[ok], dirs[ok], d_cam[ok, 2]
+        on_obj = hit["geometry_ids"].numpy()[ok] == 0
+        prim = np.where(on_obj, hit["primitive_ids"].numpy()[ok].astype(np.int64), -1)
+        n = np.where(on_obj[:, None], tri_normals[np.maximum(prim, 0)], [0.0, 0.0, 1.0])
+        cos_in = np.abs(np.einsum("ij,ij->i", n, dirs_k))
+        keep = cos_in > 0.12 + 0.05 * rng.random(len(cos_in))  # grazing returns are lost
+        t, prim, dirs_k, cos_axis = t[keep], prim[keep], dirs_k[keep], cos_axis[keep]
+        t = t + rng.normal(0, 1, len(t)) * noise * (t * cos_axis / 0.55) ** 2 / cos_axis
+        pts.append(eye + dirs_k * t[:, None])
+        tri.append(prim)
+        eyes.append(eye)
+    return np.concatenate(pts), np.concatenate(tri), np.array(eyes)
+
+
+def tabletop_view(obj, seed: int = 0, n_views: int = 1, keep_above: float = 0.003, noise: float = 0.001,
+                  max_points: int = MAX_POINTS, min_points: int = 500):
+    """A robot's capture of ``obj`` (a :class:`grasp.objects.catalog.SyntheticObject`, standing on
+    ``z = 0``): one camera at a random azimuth (:func:`cast_on_table`), the table and the points
+    within ``keep_above`` of it removed.
+
+    Returns ``(cloud (N, 6) float64, labels (N,) int64, eyes (V, 3) float)`` like :func:`fused_cloud`
+    (xyz in the object's frame, rgb 0..255 with Lambert shading, part labels), plus the camera
+    centres in that frame. Thinned on a voxel grid to at most ``max_points``. Deterministic for
+    ``seed``."""
+    rng = np.random.default_rng(seed)
+    mesh = obj.mesh
+    verts = np.asarray(mesh.vertices).copy()
+    shift = verts[:, 2].min()  # the object's lowest point on the table
+    verts[:, 2] -= shift
+    normals = np.asarray(mesh.triangle_normals)
+    p, tri, eyes = cast_on_table(verts, np.asarray(mesh.triangles), normals, rng, n_views=n_views, noise=noise)
+    keep = (tri >= 0) & (p[:, 2] > keep_above)
+    if keep.sum() < min_points:
+        raise ValueError(f"only {int(keep.sum())} points of the object are seen from the camera")
+    p, tri = p[keep], tri[keep]
+    idx = _voxel_thin(p, 0.0015, rng)
+    size = 0.0015
+    for _ in range(8):
+        if len(idx) <= max_points:
+            break
+        size *= max(1.03, np.sqrt(len(idx) / (0.85 * max_points)))
+        idx = _voxel_thin(p, size, rng)
+    p, tri = p[idx], tri[idx]
+    lab = np.asarray(obj.triangle_labels)[tri]
+    eye_dir = eyes[0] - p
+    cos_in = np.abs(np.einsum("ij,ij->i", normals[tri], eye_dir / np.linalg.norm(eye_dir, axis=1, keepdims=True)))
+    col = np.asarray(obj.colours, float)[lab] * (0.55 + 0.45 * cos_in)[:, None] + rng.normal(0, 5.0, (len(lab), 3))
+    up = np.array([0.0, 0.0, shift])  # back to the object's frame
+    return np.concatenate([p + up, np.clip(col, 0, 255)], 1), lab.astype(np.int64), eyes + up

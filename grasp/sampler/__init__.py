@@ -39,6 +39,16 @@ each hand sees, reduced per hand with ``ufunc.reduceat``):
    get their closing axis turned onto the mean contact normal, then are placed (re-centred on
    what they hold) and tested again from scratch; sampling stops once ``n`` grasps are found.
 
+On a table (``sample_grasps(cloud, table=plane, viewpoint=camera, capture=scene)``, see
+:mod:`~grasp.sampler.tabletop`): the plane stays an obstacle (a depth window per hand,
+:mod:`~grasp.sampler.table`), two more hand axes come from the table (level fingers from the
+side, straight down onto low parts), the hidden side of a single view is completed by mirror
+symmetry, low parts get walls under their outline and rims short skirts (their undersides are
+never seen), and, with the camera known, hands stay in the space it saw
+(:mod:`~grasp.sampler.completion`). :func:`~grasp.sampler.coverage.select_covering` keeps a few
+grasps that cover the object's regions. Without ``table`` nothing of this runs and the results
+are those of the sampler without it.
+
 Poses follow :mod:`grasp.geometry` (approach +x, closing y). Everything is deterministic for a
 given ``seed``. Quality in [0, 1] measures how well the contact normals align with the closing
 direction (1: perfectly antipodal). ``GraspSamples.timings`` accounts for all the time spent,
@@ -48,12 +58,15 @@ Stages, one module each: :mod:`~grasp.sampler.normals` (normals and local frames
 :mod:`~grasp.sampler.seeds` (seed schedule, farthest point sampling, :func:`select`),
 :mod:`~grasp.sampler.collision` (collision-free placement), :mod:`~grasp.sampler.antipodal`
 (the antipodal test), :mod:`~grasp.sampler.evaluate` (placing and testing hands),
+:mod:`~grasp.sampler.table`, :mod:`~grasp.sampler.completion`, :mod:`~grasp.sampler.tabletop`
+(the table-aware preparation), :mod:`~grasp.sampler.coverage` (covering selection),
 :mod:`~grasp.sampler.driver` (:func:`sample_grasps`); tuning and results in
 :mod:`~grasp.sampler.config`, per-hand reductions in :mod:`~grasp.sampler.ragged`.
 """
 from __future__ import annotations
 
 from grasp.sampler.config import STAGES, GraspSamples, SamplerConfig
+from grasp.sampler.coverage import select_covering
 from grasp.sampler.driver import sample_grasps
 from grasp.sampler.normals import estimate_normals, normal_reliability, refine_normals
 from grasp.sampler.seeds import farthest_point_order, select
@@ -63,6 +76,7 @@ __all__ = [
     "GraspSamples",
     "sample_grasps",
     "select",
+    "select_covering",
     "farthest_point_order",
     "estimate_normals",
     "normal_reliability",

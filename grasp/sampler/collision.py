@@ -10,6 +10,7 @@ import numpy as np
 from grasp.geometry import HandGeometry
 from grasp.sampler.config import SamplerConfig
 from grasp.sampler.ragged import BIG, project, seg_min, segments
+from grasp.sampler.table import TableTerms
 
 __all__ = ["Hands", "Placer", "PreparedCloud"]
 
@@ -23,7 +24,8 @@ class Hands:
     X, Y: ``(T,) float32`` approach and closing coordinates relative to the hand's seed; starts
     ``(H,)``, hid ``(T,)``. What only the antipodal test needs (height z, normals in the hand frame,
     trust) is gathered for the few elements that need it: ``take_z(el) -> (k,)`` and
-    ``take(el) -> (N (3, k), trusted (k,))``.
+    ``take(el) -> (N (3, k), trusted (k,))``. ``table``: the support plane's terms per hand
+    (:class:`~grasp.sampler.table.TableTerms`), None without a table.
     """
 
     X: np.ndarray
@@ -32,6 +34,7 @@ class Hands:
     hid: np.ndarray
     gather: object
     take_z: object
+    table: TableTerms | None = None
 
     @property
     def n_hands(self) -> int:
@@ -94,6 +97,10 @@ class Placer:
         min_f = np.minimum(self._window_min(table, self.win_f[0]), self._window_min(table, self.win_f[1]))
         depth = self.depth(min_c, min_f)
         feasible = depth >= _F(-self.hand.tip_x)
+        if hands.table is not None:  # the support plane bounds the depth of every placement
+            lo, hi = hands.table.limits(self.offsets.astype(np.float32)[None])
+            depth = np.minimum(depth, hi)
+            feasible = (depth >= _F(-self.hand.tip_x)) & (depth >= lo)
         # deepest placement; among equally deep ones the most central
         score = np.where(feasible, depth - _F(1e-4) * np.abs(self.offsets).astype(np.float32), -np.inf)
         best = np.argmax(score, axis=1)
@@ -117,7 +124,12 @@ class Placer:
         out_c = ar >= _F(self.inner)
         min_c = seg_min(np.where(out_c, BIG, hands.X), hands.starts)
         min_f = seg_min(np.where(out_c & (ar <= _F(self.outer)), hands.X, BIG), hands.starts)
-        return self.depth(min_c, min_f).astype(float), rel, out_c
+        depth = self.depth(min_c, min_f)
+        if hands.table is not None:  # deepest free of the table too; none: -BIG
+            lo, hi = hands.table.limits(yc)
+            depth = np.minimum(depth, hi)
+            depth = np.where(depth >= lo, depth, -BIG)
+        return depth.astype(float), rel, out_c
 
 
 class PreparedCloud:
@@ -150,9 +162,10 @@ class PreparedCloud:
         v = np.einsum("mi,mi->m", d, V.astype(np.float32)[g])
         return g, p, u, v, z
 
-    def hands(self, origin: np.ndarray, axes: np.ndarray, chunk: int = 256) -> Hands:
+    def hands(self, origin: np.ndarray, axes: np.ndarray, chunk: int = 256, table=None) -> Hands:
         """Hands with their own frames ``axes`` ``(K, 3, 3)`` (rows x, y, z) at ``origin`` ``(K, 3)``
-        (float32 height of the whole cloud in chunks of hands, then x and y of the slab only)."""
+        (float32 height of the whole cloud in chunks of hands, then x and y of the slab only);
+        ``table``: the support plane (:class:`~grasp.sampler.table.Table`) or None."""
         P = self.pts32
         A = axes.astype(np.float32)
         o32 = origin.astype(np.float32)
@@ -176,4 +189,5 @@ class PreparedCloud:
         def gather(el):
             return np.einsum("ei,eji->je", nrm[p[el]], A[g[el]]), tr[p[el]]
 
-        return Hands(X, Y, starts, g, gather, Z.__getitem__)
+        terms = None if table is None else table.terms(origin, axes[:, 0], axes[:, 1], axes[:, 2])
+        return Hands(X, Y, starts, g, gather, Z.__getitem__, terms)

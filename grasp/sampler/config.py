@@ -6,6 +6,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from grasp.sampler.table import TABLE_AXES
+
 __all__ = ["STAGES", "HAND_AXES", "SamplerConfig", "GraspSamples"]
 
 
@@ -54,6 +56,16 @@ class SamplerConfig:
     min_cone_fraction: float = 0.0  # of each jaw's trusted band points inside the cone
     align_jaws: bool = True  # turn the closing axis onto the contact normals before the final test
     shallow_tips: tuple[float, ...] = (0.015, 0.03)  # also test hands with the tips this far past the seed
+    # with a support plane (sample_grasps(..., table=plane)): the hand's lowest corner stays this
+    # far above it (at least the table-removal distance: the object's points below it are gone),
+    # also when retreated table_retreat back along the approach; the table families are tried too
+    table_clearance: float = 0.004
+    table_retreat: float = 0.05
+    table_hand_axes: tuple[str, ...] = ("vertical", "horizontal")  # see grasp.sampler.table
+    unseen_occupied: bool = True  # with a viewpoint: hands must stay in the space the camera(s) saw free
+    voxel: float = 0.0  # with a table: thin the (completed) cloud to one point per cube of this edge (0: off)
+    support_skirt: float = 0.01  # ... and skirts this deep under higher outlines (0: none)
+    support_walls: float = 0.025  # with a table: walls under outlines at most this high (0: none; completion.support_walls)
 
     def __post_init__(self) -> None:
         if self.n_orientations < 1 or self.min_contacts < 1 or self.min_support < 1:
@@ -64,6 +76,10 @@ class SamplerConfig:
             raise ValueError(f"hand_axes must be a non-empty subset of {HAND_AXES}, got {self.hand_axes!r}")
         if min(self.margin, self.palm_margin, self.height_margin) < 0:
             raise ValueError("margin, palm_margin and height_margin must be non-negative")
+        if any(a not in TABLE_AXES for a in self.table_hand_axes):
+            raise ValueError(f"table_hand_axes must be a subset of {TABLE_AXES}, got {self.table_hand_axes!r}")
+        if self.table_clearance < 0 or self.table_retreat < 0:
+            raise ValueError("table_clearance and table_retreat must be non-negative")
         if self.batch_seeds < 1 or self.max_per_seed < 0 or self.max_seed_factor <= 0:
             raise ValueError("batch_seeds must be positive, max_per_seed and max_seed_factor non-negative")
 
@@ -77,6 +93,7 @@ class GraspSamples:
     seeds:   ``(K,) int`` index of the cloud point each grasp was grown from.
     timings: seconds per stage (``STAGES``) plus ``"total"`` (wall clock of the whole call).
     n_seeds: seed points tried; ``n_hypotheses``: hands evaluated (first tests and re-tests).
+    completed: ``(M, 3) float`` points the symmetry completion added (with a viewpoint), else None.
     """
 
     poses: np.ndarray
@@ -85,6 +102,7 @@ class GraspSamples:
     timings: dict[str, float] = field(default_factory=dict)
     n_seeds: int = 0
     n_hypotheses: int = 0
+    completed: np.ndarray | None = None  # (M, 3) points added by symmetry completion (viewpoint given)
 
     def __iter__(self):
         return iter((self.poses, self.quality))

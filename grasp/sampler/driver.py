@@ -9,12 +9,14 @@ import numpy as np
 
 from grasp.errors import CloudError, NoGraspsError
 from grasp.geometry import DEFAULT_HAND, HandGeometry
+from grasp.sampler import tabletop
 from grasp.sampler.collision import Hands, Placer, PreparedCloud
 from grasp.sampler.config import STAGES, GraspSamples, SamplerConfig
 from grasp.sampler.evaluate import evaluate
 from grasp.sampler.normals import estimate_normals, family_frames, local_frames, normal_reliability, refine_normals
 from grasp.sampler.ragged import segments
 from grasp.sampler.seeds import SeedSchedule
+from grasp.sampler.table import Table, TableTerms
 from grasp.scene import check_object_extent, validate_cloud
 
 __all__ = ["sample_grasps", "align_closing"]
@@ -61,11 +63,27 @@ def sample_grasps(
     hand: HandGeometry = DEFAULT_HAND,
     config: SamplerConfig | None = None,
     normals: np.ndarray | None = None,
+    table: np.ndarray | None = None,
+    viewpoint: np.ndarray | None = None,
+    capture: np.ndarray | None = None,
 ) -> GraspSamples:
     """Sample up to ``n`` collision-free antipodal grasps on an object cloud.
 
     cloud:   ``(N, 3)`` or ``(N, 6)`` float, metres, one object (remove the table first).
     normals: optional ``(N, 3) float`` surface normals (any sign); estimated with open3d if None.
+    table:   optional ``(4,) float`` support plane ``(a, b, c, d)`` the object stands on (e.g. the
+             plane :func:`grasp.scene.remove_plane` removed): it stays an obstacle (hands keep
+             ``config.table_clearance`` above it, and do not come up through it), seeds lie above
+             the clearance, and the table's hand families (``config.table_hand_axes``: level
+             fingers from the side, straight down onto low parts) are tried as well.
+    viewpoint: optional ``(3,)`` or ``(V, 3) float`` centre(s) of the camera(s) that took a
+             single-view (or few-view) ``cloud``, with ``table``: the hidden side is completed by
+             mirror symmetry (:mod:`grasp.sampler.completion`) before sampling; grasps may then
+             hold it (``GraspSamples.completed`` has the added points; ``seeds`` >= N index them),
+             and hands must stay out of the unseen space beneath the object.
+    capture: optional ``(M, 3+) float``, with ``viewpoint``: the whole capture the object was cut
+             from (every return, the table's included): what the cameras saw, e.g. parts of the
+             object the segmentation dropped; default the cloud itself.
     Returns :class:`GraspSamples` (``poses (K, 4, 4)``, ``quality (K,)``, K <= n); raises
     :class:`~grasp.errors.CloudError` on a bad cloud and :class:`~grasp.errors.NoGraspsError` when
     nothing graspable is found.
@@ -81,16 +99,31 @@ def sample_grasps(
     pts = validate_cloud(cloud)[:, :3]
     check_object_extent(pts)
 
-    if normals is None:
-        normals = estimate_normals(pts, cfg.normal_neighbours)
-    else:
+    if normals is not None:
         normals = np.asarray(normals, float)
         if normals.shape != pts.shape or not np.all(np.isfinite(normals)):
             raise CloudError(f"normals must be a finite ({len(pts)}, 3) array, got shape {normals.shape}")
         normals = normals / np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-12)
+    tab = completed = vis = vis_grid = wall = None
+    allowed = None
+    if table is not None:  # the support plane, the hidden side, the seen space (grasp.sampler.tabletop)
+        top = tabletop.prepare(pts, normals, table, viewpoint, cfg, hand, seed, capture)
+        pts, normals, tab, vis, vis_grid = top.pts, top.normals, top.table, top.visibility, top.grid
+        completed = top.added if (top.kind != tabletop.OBSERVED).any() else None
+        wall = top.kind == tabletop.WALL
+        # seeds: observed points above the clearance (what the completion adds is only touched)
+        allowed = (tab.heights >= cfg.table_clearance) & (top.kind == tabletop.OBSERVED)
+        if not allowed.any():
+            raise NoGraspsError(f"no point of the cloud lies {cfg.table_clearance * 1000:.0f} mm above the table: nothing to grasp")
+    elif viewpoint is not None:
+        raise ValueError("a viewpoint needs the table plane too (table=...): the completion mirrors about vertical planes")
+    if normals is None:
+        normals = estimate_normals(pts, cfg.normal_neighbours)
     tree = cKDTree(pts)
     if cfg.refine_normals:
         normals = refine_normals(pts, normals, tree, k=cfg.refine_neighbours, tol=cfg.layer_tolerance)
+        if wall is not None and wall.any():  # walls keep their level normals
+            normals[wall] = top.normals[wall]
     frame_normals = normals
     if cfg.contact_neighbours and cfg.contact_neighbours != cfg.normal_neighbours and not cfg.refine_normals:
         normals = estimate_normals(pts, cfg.contact_neighbours)
@@ -102,8 +135,9 @@ def sample_grasps(
 
     rng = np.random.default_rng(seed)
     budget = min(len(pts), max(16, int(np.ceil(cfg.max_seed_factor * n))))
-    seeds = SeedSchedule(pts, max(16, int(np.ceil(cfg.spread_fraction * n))), budget, rng)
-    n_fam, n_or = len(cfg.hand_axes), cfg.n_orientations
+    seeds = SeedSchedule(pts, max(16, int(np.ceil(cfg.spread_fraction * n))), budget, rng, allowed)
+    families = cfg.hand_axes + (cfg.table_hand_axes if tab is not None else ())
+    n_fam, n_or = len(families), cfg.n_orientations
     theta = np.linspace(0.0, 2 * np.pi, n_or, endpoint=False)
     cos_t, sin_t = np.cos(theta)[:, None], np.sin(theta)[:, None]
     cap = cfg.max_per_seed or n_fam * n_or
@@ -122,7 +156,8 @@ def sample_grasps(
             clock.lap("frames")
             if len(idx) == 0:
                 break
-            pending = _first_pass(cloud_, frame_normals, tree, idx, cfg, placer, hand, cos_t, sin_t, rng, seeds, clock)
+            pending = _first_pass(cloud_, frame_normals, tree, idx, cfg, placer, hand, cos_t, sin_t, rng, seeds, clock,
+                                  families, tab, None if vis is None else (vis, vis_grid))
             n_hyp += len(idx) * n_fam * n_or
             n_cand += len(pending[0])
             per_seed = n_cand / seeds.n_tried
@@ -137,15 +172,19 @@ def sample_grasps(
         if cfg.align_jaws:
             axes = align_closing(axes, target)
         clock.lap("poses")
-        owner, ok, depth, yc, q, _, _ = evaluate(cloud_.hands(origin, axes), placer, cfg, hand, clock, recentre=True, max_depth=md)
+        owner, ok, depth, yc, q, _, _, ext = evaluate(cloud_.hands(origin, axes, table=tab), placer, cfg, hand, clock,
+                                                      recentre=True, max_depth=md, extents=True)
         n_hyp += take
-        pass_rate = max(0.5 * pass_rate + 0.5 * float(ok.sum()) / take, 0.05)
         keep = owner[ok]
         axes, depth, yc, q = axes[keep], depth[ok], yc[ok], q[ok]
         pose = np.zeros((len(axes), 4, 4))
         pose[:, :3, :3] = np.swapaxes(axes, 1, 2)
         pose[:, :3, 3] = origin[keep] + depth[:, None] * axes[:, 0] + yc[:, None] * axes[:, 1]
         pose[:, 3, 3] = 1.0
+        if vis is not None:  # hands in the space no camera saw may hit what it hides
+            seen = ~vis.hands_hidden(pose, vis_grid, ext[ok], hand)
+            pose, q, keep = pose[seen], q[seen], keep[seen]
+        pass_rate = max(0.5 * pass_rate + 0.5 * float(len(pose)) / take, 0.05)
         k = min(len(pose), n - n_found)
         poses.append(pose[:k])
         quality.append(q[:k])
@@ -166,34 +205,70 @@ def sample_grasps(
         timings=timings,
         n_seeds=seeds.n_tried,
         n_hypotheses=n_hyp,
+        completed=completed,
     )
 
 
-def _first_pass(cloud: PreparedCloud, frame_normals, tree, idx, cfg, placer, hand, cos_t, sin_t, rng, seeds: SeedSchedule, clock):
+def _first_pass(cloud: PreparedCloud, frame_normals, tree, idx, cfg, placer, hand, cos_t, sin_t, rng, seeds: SeedSchedule, clock,
+                families, table: Table | None = None, visibility=None):
     """Test all hands (hand axes x orientations, each at its deepest collision-free depth and at
     the shallower ``shallow_tips`` depths) of the seeds ``idx`` at once; returns the kept
     candidates ``(seed ids (K,), origins (K, 3), axes (K, 3, 3), targets (K, 3), max depths (K,))``
-    in seed order, at most ``max_per_seed`` per seed (best quality first)."""
+    in seed order, at most ``max_per_seed`` per seed (best quality first). ``families``: the hand
+    axes (``cfg.hand_axes``, then the table's ones when a ``table`` is given); ``visibility``:
+    ``(Visibility, hand grid)`` to drop hands in the unseen space, or None."""
     pts = cloud.pts
-    S, F, O = len(idx), len(cfg.hand_axes), len(cos_t)
+    S, F, O = len(idx), len(families), len(cos_t)
     n, b, a = local_frames(frame_normals, tree, pts[idx], cfg, rng)
     U, V, Hx = family_frames(n, b, a, cfg.hand_axes)
+    if table is not None and len(families) > len(cfg.hand_axes):
+        F0 = len(cfg.hand_axes)
+        tu, tv, th = table.family_frames(n, a, families[F0:], rng)
+        U, V, Hx = (np.concatenate([W.reshape(S, F0, 3), T], axis=1).reshape(-1, 3) for W, T in ((U, tu), (V, tv), (Hx, th)))
     P = np.repeat(pts[idx], F, axis=0)  # (G, 3), G = S * F, group g = seed * F + family
     clock.lap("frames")
     g, p, du, dv, z = cloud.slab_pairs(P, Hx, U, V)
     G, M = len(P), len(g)
-    starts_g, _ = segments(np.bincount(g, minlength=G))
+    counts_g = np.bincount(g, minlength=G)
+    starts_g, _ = segments(counts_g)
     c, s = cos_t.astype(np.float32), sin_t.astype(np.float32)  # (O, 1)
-    X = (-c * du - s * dv).ravel()  # hand h = o * G + g sees the (o, m) block
-    Y = (-c * dv + s * du).ravel()
-    starts = (np.arange(O)[:, None] * M + starts_g[None]).ravel()
-    hid = (np.arange(O)[:, None] * G + g[None]).ravel()
     W32 = [W.astype(np.float32) for W in (U, V, Hx)]
     cf, sf = c[:, 0], s[:, 0]
-    small = O * M < 2**31  # int32 division is much faster than int64
+    terms, hh = None, None
+    if table is None:
+        X = (-c * du - s * dv).ravel()  # hand h = o * G + g sees the (o, m) block
+        Y = (-c * dv + s * du).ravel()
+        starts = (np.arange(O)[:, None] * M + starts_g[None]).ravel()
+        hid = (np.arange(O)[:, None] * G + g[None]).ravel()
+        small = O * M < 2**31  # int32 division is much faster than int64
 
-    def split(el):
-        return np.divmod(el.astype(np.int32), np.int32(M)) if small else np.divmod(el, M)
+        def split(el):
+            return np.divmod(el.astype(np.int32), np.int32(M)) if small else np.divmod(el, M)
+    else:  # only the hands the table leaves room for (h = o * G + g: x = -c U - s V, y = -c V + s U, z = Hx)
+        c64, s64 = cos_t[:, 0][:, None, None], sin_t[:, 0][:, None, None]
+        hx = (-c64 * U[None] - s64 * V[None]).reshape(-1, 3)
+        hy = (-c64 * V[None] + s64 * U[None]).reshape(-1, 3)
+        terms = table.terms(np.tile(P, (O, 1)), hx, hy, np.tile(Hx, (O, 1)))
+        reach = np.float32(-hand.palm_x)  # the seed stays between the jaws: depth within +-reach
+        room = np.zeros(O * G, bool)
+        for yc in (placer.offsets.min(), placer.offsets.max()):
+            lo, hi = terms.limits(np.full(O * G, yc, np.float32))
+            room |= (np.minimum(hi, reach) >= np.maximum(lo, -reach))
+        hh = np.flatnonzero(room)
+        if len(hh) == 0:
+            seeds.report(idx, np.zeros(S, bool))
+            return np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros((0, 3, 3)), np.zeros((0, 3)), np.zeros(0)
+        terms = TableTerms(terms.base[hh], terms.nx[hh], terms.ny[hh], terms.retreat)
+        o_h, g_h = np.divmod(hh, G)
+        cnt = counts_g[g_h]
+        starts, hid = segments(cnt)
+        o_el = np.repeat(o_h, cnt)
+        m_el = np.repeat(starts_g[g_h] - starts, cnt) + np.arange(len(hid))
+        X = -cf[o_el] * du[m_el] - sf[o_el] * dv[m_el]
+        Y = -cf[o_el] * dv[m_el] + sf[o_el] * du[m_el]
+
+        def split(el):
+            return o_el[el], m_el[el]
 
     def gather(el):  # normals of the few elements that need them, in the hand frame
         o, mm = split(el)
@@ -205,18 +280,35 @@ def _first_pass(cloud: PreparedCloud, frame_normals, tree, idx, cfg, placer, han
     def take_z(el):
         return z[split(el)[1]]
 
-    hands = Hands(X, Y, starts, hid, gather, take_z)
-    owner, ok, dv_, _, q, target, shallow = evaluate(hands, placer, cfg, hand, clock, recentre=False, tips=cfg.shallow_tips)
+    hands = Hands(X, Y, starts, hid, gather, take_z, terms)
+    owner, ok, dv_, yc_, q, target, shallow, ext_ = evaluate(hands, placer, cfg, hand, clock, recentre=False,
+                                                            tips=cfg.shallow_tips, extents=True)
+    if hh is not None:
+        owner = hh[owner]
     # variant -> (orientation o, group g, seed); order candidates by seed, then quality
     o_v, g_v = np.divmod(owner, G)
     s_v = g_v // F
-    seeds.report(idx, np.bincount(s_v[ok], minlength=S) > 0)
     cap = cfg.max_per_seed or len(owner)
-    k = np.flatnonzero(ok)
-    order = k[np.lexsort((-q[k], s_v[k]))]  # by seed, best quality first (stable on ties)
-    sv = s_v[order]
-    first = np.searchsorted(sv, sv, side="left")
-    order = order[np.arange(len(order)) - first < cap]
+
+    def ranked(k, limit):  # ok variants by seed, best quality first (stable on ties), at most limit per seed
+        order = k[np.lexsort((-q[k], s_v[k]))]
+        sv = s_v[order]
+        return order[np.arange(len(order)) - np.searchsorted(sv, sv, side="left") < limit]
+
+    if visibility is None:
+        seeds.report(idx, np.bincount(s_v[ok], minlength=S) > 0)
+        order = ranked(np.flatnonzero(ok), cap)
+    else:  # hands in the unseen space may hit what it hides: test the best few per seed
+        k = ranked(np.flatnonzero(ok), 2 * cap)
+        ck, sk = cos_t[o_v[k], 0][:, None], sin_t[o_v[k], 0][:, None]
+        gk = g_v[k]
+        x, y = -ck * U[gk] - sk * V[gk], -ck * V[gk] + sk * U[gk]
+        pose = np.zeros((len(k), 4, 4))
+        pose[:, :3, 0], pose[:, :3, 1], pose[:, :3, 2] = x, y, Hx[gk]
+        pose[:, :3, 3] = P[gk] + dv_[k, None] * x + yc_[k, None] * y
+        k = k[~visibility[0].hands_hidden(pose, visibility[1], ext_[k], hand)]
+        seeds.report(idx, np.bincount(s_v[k], minlength=S) > 0)
+        order = ranked(k, cap)
     gi, oi = g_v[order], o_v[order]
     ct, st = cos_t[oi, 0][:, None], sin_t[oi, 0][:, None]
     axes = np.stack([-ct * U[gi] - st * V[gi], -ct * V[gi] + st * U[gi], Hx[gi]], axis=1)

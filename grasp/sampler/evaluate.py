@@ -16,7 +16,8 @@ __all__ = ["evaluate"]
 _F = np.float32
 
 
-def evaluate(hands: Hands, placer: Placer, cfg: SamplerConfig, hand: HandGeometry, clock, recentre: bool, max_depth=None, tips=()):
+def evaluate(hands: Hands, placer: Placer, cfg: SamplerConfig, hand: HandGeometry, clock, recentre: bool, max_depth=None, tips=(),
+             extents: bool = False):
     """Place and test all hands; a hand is pushed as deep as it stays collision-free (at most
     ``max_depth`` ``(H,)`` when given), and, for each finger-tip position ``t`` of ``tips`` (metres
     past the seed along the approach) shallower than that, also tested at that depth: a
@@ -25,7 +26,9 @@ def evaluate(hands: Hands, placer: Placer, cfg: SamplerConfig, hand: HandGeometr
 
     Returns per tested variant ``V``: ``owner (V,) int`` (the hand), ``ok (V,) bool``, ``depth
     (V,)``, ``yc (V,)`` (hand origin = seed + depth x + yc y), ``quality (V,)``, ``target (V, 3)``
-    (see :func:`antipodal_test`) and ``shallow (V,) bool`` (a tips variant)."""
+    (see :func:`antipodal_test`) and ``shallow (V,) bool`` (a tips variant); with ``extents`` also
+    ``(V, 2) float32``: the lateral extent (relative to the jaws' centre) of what each variant's
+    closing region holds (NaN where too little)."""
     H, X, hid, st = hands.n_hands, hands.X, hands.hid, hands.starts
     tip, m = hand.tip_x, cfg.margin
     yc = placer.best_offsets(hands)
@@ -52,11 +55,18 @@ def evaluate(hands: Hands, placer: Placer, cfg: SamplerConfig, hand: HandGeometr
         b = better[hid]
         rel, out_c = np.where(b, rel2, rel), np.where(b, out_c2, out_c)
     live &= depth >= -tip
+    lo = None
+    if hands.table is not None:  # clipped to max_depth or re-centred: still clear of the table?
+        lo = hands.table.limits(yc.astype(np.float32))[0]
+        live &= depth >= lo
     # variants: (owner hands, depth) sets; their closing-region elements, compacted
     sets = [(np.flatnonzero(live), depth[live])]
     for t in tips:
         d_s = t - tip
-        own = np.flatnonzero(live & (depth > d_s + 0.004))
+        ok_s = live & (depth > d_s + 0.004)
+        if lo is not None:
+            ok_s &= d_s >= lo
+        own = np.flatnonzero(ok_s)
         sets.append((own, np.full(len(own), d_s)))
     # the deepest hand's closing region is scanned once; a shallower variant's is a subset of it
     reach = np.full(H, -BIG, np.float32)
@@ -86,6 +96,7 @@ def evaluate(hands: Hands, placer: Placer, cfg: SamplerConfig, hand: HandGeometr
     good = np.bincount(vid[inside], minlength=V) >= cfg.min_support
     clock.lap("collision")
     ok, quality, target = np.zeros(V, bool), np.zeros(V), np.zeros((V, 3))
+    extent = np.full((V, 2), np.nan, np.float32) if extents else None
     if good.any():  # only the points near each jaw's extreme matter from here on
         k = good[vid]
         sel, vid = sel[k], vid[k]
@@ -94,6 +105,8 @@ def evaluate(hands: Hands, placer: Placer, cfg: SamplerConfig, hand: HandGeometr
         starts, _ = segments(np.bincount(sub, minlength=int(good.sum())))
         r = r0[sel]
         lo, hi = seg_min(r, starts), seg_max(r, starts)
+        if extents:
+            extent[good] = np.stack([lo, hi], 1)
         band = _F(max(cfg.contact_band, cfg.first_touch))
         k = np.flatnonzero((r <= (lo + band)[sub]) | (r >= (hi - band)[sub]))
         sel, sub, r = sel[k], sub[k], r[k]
@@ -103,4 +116,6 @@ def evaluate(hands: Hands, placer: Placer, cfg: SamplerConfig, hand: HandGeometr
         ok_g, q_g, t_g = antipodal_test(x0[sel], r, z0[sel], N, tr, lo, hi, starts, sub, cfg)
         ok[good], quality[good], target[good] = ok_g, q_g, t_g
     clock.lap("antipodal")
+    if extents:
+        return owner, ok, dv, yc[owner], quality, target, shallow, extent
     return owner, ok, dv, yc[owner], quality, target, shallow

@@ -45,12 +45,20 @@ class SeedSchedule:
     """Seed order: farthest point sampling first, then random points, preferably those whose
     nearest tried seed gave grasps (re-ranked after every batch)."""
 
-    def __init__(self, pts: np.ndarray, n_spread: int, budget: int, rng: np.random.Generator):
+    def __init__(self, pts: np.ndarray, n_spread: int, budget: int, rng: np.random.Generator,
+                 allowed: np.ndarray | None = None):
+        """``allowed``: optional ``(N,) bool``, the points that may be seeds (default all)."""
         self.pts, self.budget = pts, budget
         self.crowd_radius = 0.02
         n_spread = min(n_spread, budget)
-        self.spread = farthest_point_order(pts, n_spread, int(rng.integers(len(pts))))
-        rest = np.ones(len(pts), bool)
+        if allowed is None:
+            self.spread = farthest_point_order(pts, n_spread, int(rng.integers(len(pts))))
+            rest = np.ones(len(pts), bool)
+        else:
+            ids = np.flatnonzero(allowed)
+            self.budget = budget = min(budget, len(ids))
+            self.spread = ids[farthest_point_order(pts[ids], min(n_spread, budget), int(rng.integers(max(len(ids), 1))))]
+            rest = np.asarray(allowed, bool).copy()
         rest[self.spread] = False
         self.rest = rng.permutation(np.flatnonzero(rest))
         self.tried: list[np.ndarray] = []

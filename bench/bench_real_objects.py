@@ -1,0 +1,159 @@
+"""Grasp candidates on real scanned objects (YCB) in simulated single-view tabletop captures.
+
+    python bench/bench_real_objects.py [--objects 025_mug,032_knife] [--poses 10] [--views 1] [-o result.json]
+    python bench/bench_real_objects.py --baseline          # the former pipeline (object alone, FPS selection)
+    python bench/bench_real_objects.py --infer 12          # also `tog infer` end to end on 12 captures
+
+For each object of the development set (grasp.realobjects.DEVELOPMENT_SET) and pose: a capture
+(one camera about 0.55 m away at 40-65 degrees elevation, ~1 mm depth noise, the object turned
+and moved on the table), the pipeline of `tog infer` up to scoring (grasp.candidates: table
+removal, object choice, 600 candidates on the table-aware sampler with the camera centre, 50
+kept for coverage), then checks against the full mesh and the table (grasp.realobjects.checks,
+independent of the cloud): collision-free and antipodal ("good"), the part each kept grasp holds
+(the part of most of the surface between the fingers). Part coverage: share of the object's
+labelled parts with at least one good kept grasp on them. Sampling time: the pipeline's
+sampling stage (sampler + selection), wall and process CPU seconds; medians per object.
+Targets (2 cores): coverage >= 0.95, good >= 95 %, >= 25 kept on every object, sampling <= 1.0 s
+median per capture, `tog infer` <= 1.5 s median (cpu preset, model loading excluded).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import sys
+import time
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+from grasp.candidates import tabletop_candidates, tabletop_config  # noqa: E402
+from grasp.errors import GraspError  # noqa: E402
+from grasp.realobjects import DEVELOPMENT_SET  # noqa: E402
+from grasp.realobjects.capture import tabletop_capture  # noqa: E402
+from grasp.realobjects.checks import SceneChecker  # noqa: E402
+from grasp.realobjects.ycb import load  # noqa: E402
+
+TARGETS = {"coverage": 0.95, "good": 0.95, "kept": 25, "sampling_s": 1.0, "infer_s": 1.5}
+CLASSES = {"025_mug": "mug.n.04", "032_knife": "knife.n.01", "033_spatula": "spatula.n.01", "031_spoon": "tablespoon.n.02",
+           "048_hammer": "hammer.n.02", "043_phillips_screwdriver": "screwdriver.n.01", "037_scissors": "scissors.n.01",
+           "024_bowl": "cereal_bowl.n.01"}  # the ontology's classes; the cups are cup.n.01
+
+
+def run_capture(name, obj, checker, pose, args, config):
+    cap = tabletop_capture(obj, seed=pose, n_views=args.views)
+    c0 = time.process_time()
+    try:
+        c = tabletop_candidates(cap.cloud, n_candidates=args.n, n_kept=args.keep, seed=pose,
+                                viewpoint=None if args.no_viewpoint else cap.cameras,
+                                table_aware=not args.baseline, config=config)
+    except GraspError as exc:
+        return {"object": name, "pose": pose, "error": str(exc), "found": 0, "kept": 0, "good": 0.0, "kept_good": 0.0,
+                "coverage": 0.0, "parts_covered": [], "sampling_s": float("nan"), "pipeline_cpu_s": float("nan")}
+    cpu = time.process_time() - c0
+    res = checker.check(c.sampled.poses, cap.object_pose)
+    kept_good = res.good[c.kept]
+    held = res.held_part[c.kept]
+    covered = sorted({int(p) for p, g in zip(held, kept_good) if g and p >= 0})
+    n_parts = len(obj.parts)
+    return {"object": name, "pose": pose, "found": int(len(c.sampled.poses)), "kept": int(len(c.kept)),
+            "good": float(res.good.mean()), "collision_free": float(res.collision_free.mean()),
+            "antipodal": float(res.antipodal.mean()), "kept_good": float(kept_good.mean()),
+            "coverage": len(covered) / n_parts, "parts_covered": [obj.part_names[i] for i in covered],
+            "parts_seen": [obj.part_names[i] for i, k in enumerate(cap.parts_seen(n_parts)) if k >= 20],
+            "sampling_s": c.timings["sampling"], "segmentation_s": c.timings["segmentation"],
+            "pipeline_cpu_s": cpu,  # process CPU of segmentation + sampling
+            "stages_s": {k: round(v, 4) for k, v in c.sampled.timings.items()}}
+
+
+def summarise(rows):
+    ok = [r for r in rows if "error" not in r]
+    found = sum(r["found"] for r in rows)
+    med = lambda xs: statistics.median(xs) if xs else float("nan")  # noqa: E731
+    return {
+        "captures": len(rows), "failed": len(rows) - len(ok),
+        "found_median": med([r["found"] for r in rows]),
+        "good": sum(r["good"] * r["found"] for r in rows) / max(found, 1),
+        "kept_good": sum(r["kept_good"] * r["kept"] for r in rows) / max(sum(r["kept"] for r in rows), 1),
+        "coverage": float(np.mean([r["coverage"] for r in rows])),
+        "kept_min": min(r["kept"] for r in rows), "kept_median": med([r["kept"] for r in rows]),
+        "sampling_s_median": med([r["sampling_s"] for r in ok]),
+        "pipeline_cpu_s_median": med([r["pipeline_cpu_s"] for r in ok]),
+    }
+
+
+def infer_timing(captures, preset):
+    """`tog infer` on captures (array input): seconds per stage, medians; model loading apart."""
+    from grasp.infer import infer
+
+    rows = []
+    for name, obj, pose in captures:
+        cap = tabletop_capture(obj, seed=pose)
+        res = infer(cap.cloud, "handover", CLASSES.get(name, "cup.n.01"), viewpoint=cap.cameras, seed=pose, progress=False)
+        rows.append(res.timings)
+    med = {k: statistics.median(r[k] for r in rows) for k in rows[0]}
+    med["end_to_end_without_model"] = statistics.median(sum(v for k, v in r.items() if k != "model") for r in rows)
+    return med
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--objects", default=",".join(DEVELOPMENT_SET))
+    ap.add_argument("--poses", type=int, default=10, help="random poses per object (capture seeds 0..poses-1)")
+    ap.add_argument("--views", type=int, default=1, choices=(1, 2))
+    ap.add_argument("-n", type=int, default=600)
+    ap.add_argument("--keep", type=int, default=50)
+    ap.add_argument("--config", default="{}", help="JSON of grasp.sampler.SamplerConfig changes (table-aware runs)")
+    ap.add_argument("--baseline", action="store_true", help="the former pipeline: object alone, farthest point selection")
+    ap.add_argument("--no-viewpoint", action="store_true", help="table-aware, but without the camera centre")
+    ap.add_argument("--infer", type=int, default=0, help="also time `tog infer` on this many captures (cpu preset)")
+    ap.add_argument("-o", "--out", default=None)
+    args = ap.parse_args()
+    changes = {k: tuple(v) if isinstance(v, list) else v for k, v in json.loads(args.config).items()}
+    config = None if args.baseline else tabletop_config(**changes)
+    names = args.objects.split(",")
+    rows, per_object = [], {}
+    load_avg = os.getloadavg()[0]
+    print(f"{'object':<26} {'found':>5} {'good':>6} {'kept good':>9} {'coverage':>8} {'kept min':>8} "
+          f"{'sampling s':>10} {'cpu s':>6}", flush=True)
+    for name in names:
+        obj = load(name)
+        checker = SceneChecker(obj)
+        obj_rows = [run_capture(name, obj, checker, p, args, config) for p in range(args.poses)]
+        rows += obj_rows
+        s = per_object[name] = summarise(obj_rows)
+        print(f"{name:<26} {s['found_median']:5.0f} {s['good']:6.1%} {s['kept_good']:9.1%} {s['coverage']:8.2f} "
+              f"{s['kept_min']:8d} {s['sampling_s_median']:10.2f} {s['pipeline_cpu_s_median']:6.2f}", flush=True)
+    pooled = summarise(rows)
+    print(f"{'all':<26} {pooled['found_median']:5.0f} {pooled['good']:6.1%} {pooled['kept_good']:9.1%} "
+          f"{pooled['coverage']:8.2f} {pooled['kept_min']:8d} {pooled['sampling_s_median']:10.2f} "
+          f"{pooled['pipeline_cpu_s_median']:6.2f}")
+    print(f"machine: {os.cpu_count()} cores, load average {load_avg:.1f} at start, {os.getloadavg()[0]:.1f} at the end")
+    misses = [f"{n}: coverage {s['coverage']:.2f}" for n, s in per_object.items() if s["coverage"] < TARGETS["coverage"]]
+    misses += [f"{n}: good {s['good']:.1%}" for n, s in per_object.items() if s["good"] < TARGETS["good"]]
+    misses += [f"{n}: {s['kept_min']} kept" for n, s in per_object.items() if s["kept_min"] < TARGETS["kept"]]
+    print("objects below a target: " + ("; ".join(misses) or "none"))
+    doc = {"args": vars(args), "per_object": per_object, "pooled": pooled, "rows": rows, "targets": TARGETS,
+           "load_average": [load_avg, os.getloadavg()[0]]}
+    if args.out:
+        with open(args.out, "w") as fh:
+            json.dump(doc, fh, indent=1)
+    if args.infer:
+        picks = [(n, load(n), p) for p in range(args.poses) for n in names][: args.infer]  # one per object first
+        t_load = time.perf_counter()
+        from grasp.infer import ensure_default_model, load_model
+
+        load_model(ensure_default_model(progress=False))
+        doc["model_load_s"] = time.perf_counter() - t_load
+        doc["infer_s"] = infer_timing(picks, "cpu")
+        print(f"tog infer (cpu preset), {len(picks)} captures, medians: "
+              + ", ".join(f"{k} {v:.2f} s" for k, v in doc["infer_s"].items()) + f"; model loading {doc['model_load_s']:.2f} s")
+        if args.out:
+            with open(args.out, "w") as fh:
+                json.dump(doc, fh, indent=1)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,364 @@
+"""Completing a single-view cloud of an object on a table by mirror symmetry (after Bohg et al.,
+"Mind the gap - robotic grasping under incomplete observation", ICRA 2011).
+
+One depth camera sees an object's near side; the far side of a knife handle lying on the table,
+the back of a cup or the outer face of a bowl's far wall are hidden, so no grasp across them can
+be confirmed from the cloud (one jaw would touch nothing seen) and hands may sweep through them.
+Most household objects are mirror symmetric about a plane perpendicular to the table. The plane
+is searched among vertical planes (orientations every few degrees, offsets across the object)
+by what the camera saw: mirrored points that land on observed surfaces support it, mirrored
+points that the camera would have seen in front of the observed surface (or of the table)
+contradict it. The mirrored points that stay hidden from every camera complete the cloud.
+
+The camera is only known by its centre: observed ranges are binned on a grid of directions from
+it (a z-buffer, ``pixel`` metres wide at the object, holes closed by a 3x3 minimum), the table's
+range along any ray is computed from the plane.
+
+    added = complete_by_symmetry(points, viewpoints, table_normal, table_offset)   # (M, 3) float
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["complete_by_symmetry", "Completion", "DepthView"]
+
+
+class DepthView:
+    """What one camera at ``centre`` ``(3,)`` saw: observed ranges per direction bin, and the table."""
+
+    def __init__(self, centre: np.ndarray, points: np.ndarray, up: np.ndarray, table_offset: float,
+                 pixel: float = 0.0025, pad: int = 40, close_holes: bool = True):
+        from scipy.ndimage import minimum_filter
+
+        self.c = np.asarray(centre, float)
+        self.up, self.off = up, float(table_offset)
+        f = points.mean(0) - self.c
+        dist = np.linalg.norm(f)
+        self.f = f / dist
+        r = np.cross(self.f, up)
+        if np.linalg.norm(r) < 1e-6:
+            r = np.cross(self.f, np.eye(3)[np.argmin(np.abs(self.f))])
+        self.r = r / np.linalg.norm(r)
+        self.d = np.cross(self.f, self.r)
+        self.scale = dist / pixel  # grid cells per unit of tangent-plane coordinate
+        uv, rng = self._project(points)
+        self.lo = np.floor(uv.min(0)).astype(int) - pad
+        ij = np.floor(uv).astype(int) - self.lo
+        self.shape = tuple(ij.max(0) + pad + 1)
+        z = np.full(self.shape, np.inf)
+        np.minimum.at(z, (ij[:, 0], ij[:, 1]), rng)
+        self.zbuf = minimum_filter(z, size=3, mode="constant", cval=np.inf) if close_holes else z
+
+    def _project(self, p):
+        d = p - self.c
+        depth = d @ self.f
+        uv = np.stack([d @ self.r, d @ self.d], 1) / np.maximum(depth, 1e-6)[:, None] * self.scale
+        return uv, np.linalg.norm(d, axis=1)
+
+    def behind(self, p: np.ndarray, margin: float) -> np.ndarray:
+        """``(K,) bool``: points ``p`` more than ``margin`` behind the observed surface along their ray."""
+        d = p - self.c
+        depth = np.maximum(d @ self.f, 1e-6)
+        k = self.scale / depth
+        i = np.floor((d @ self.r) * k).astype(np.int64) - self.lo[0]
+        j = np.floor((d @ self.d) * k).astype(np.int64) - self.lo[1]
+        inside = (i >= 0) & (i < self.shape[0]) & (j >= 0) & (j < self.shape[1])
+        out = np.zeros(len(p), bool)
+        if inside.any():
+            r2 = np.einsum("ij,ij->i", d[inside], d[inside])
+            z = self.zbuf[i[inside], j[inside]] + margin
+            out[inside] = r2 > z * z
+        return out
+
+    def observed(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """For points ``p`` ``(K, 3)``: their range, the observed object range along their direction
+        (inf where none) and the table's range along their ray (inf when the ray misses it)."""
+        uv, rng = self._project(p)
+        ij = np.floor(uv).astype(int) - self.lo
+        inside = np.all((ij >= 0) & (ij < np.array(self.shape)), axis=1)
+        obs = np.full(len(p), np.inf)
+        obs[inside] = self.zbuf[ij[inside, 0], ij[inside, 1]]
+        ray = (p - self.c) / np.maximum(rng, 1e-12)[:, None]
+        den = ray @ self.up
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = -(self.c @ self.up + self.off) / den
+        table = np.where((den < 0) & (t > 0), t, np.inf)
+        return rng, obs, table
+
+
+@dataclass
+class Completion:
+    """The mirror plane found (``normal . p = offset``, normal horizontal), its support and
+    contradiction counts on the search sample, and the added points ``(M, 3)``."""
+
+    normal: np.ndarray
+    offset: float
+    support: int
+    contradictions: int
+    added: np.ndarray
+    source: np.ndarray  # (M,) int: the point each added one mirrors
+
+    def mirror_vectors(self, v: np.ndarray) -> np.ndarray:
+        """``(M, 3)``: directions ``v`` ``(N, 3)`` of the source points mirrored like the points."""
+        w = v[self.source]
+        return w - 2.0 * (w @ self.normal)[:, None] * self.normal
+
+
+def complete_by_symmetry(points: np.ndarray, viewpoints: np.ndarray, table_normal: np.ndarray, table_offset: float,
+                         seed: int = 0, search_points: int = 800, angles: int = 24, offsets: int = 25,
+                         tolerance: float = 0.003, hidden_margin: float = 0.002, pixel: float = 0.0025,
+                         max_contradiction: float = 0.15, contradiction_weight: int = 6) -> Completion:
+    """Mirror ``points`` ``(N, 3)`` (one object, above the table ``table_normal . p + table_offset
+    = 0``, ``table_normal`` unit and towards the object) about the vertical plane that agrees best
+    with what the cameras at ``viewpoints`` ``(V, 3)`` saw; returns a :class:`Completion` whose
+    ``added`` points are the mirrored ones hidden from every camera (``hidden_margin`` behind what
+    each saw). Score of a plane: mirrored sample points within ``tolerance`` of an observed range,
+    minus ``contradiction_weight`` times those seen in front of it; no completion (no points) when the best plane's
+    contradictions exceed ``max_contradiction`` of the sample. Deterministic for ``seed``."""
+    pts = np.asarray(points, float)
+    up = np.asarray(table_normal, float)
+    views = [DepthView(c, pts, up, table_offset, pixel=pixel) for c in np.atleast_2d(viewpoints)]
+    rng = np.random.default_rng(seed)
+    sample = pts[rng.choice(len(pts), size=min(search_points, len(pts)), replace=False)]
+    e1 = np.cross(up, np.eye(3)[np.argmin(np.abs(up))])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(up, e1)
+    # orientations: a regular fan plus the horizontal principal axes of the cloud
+    h = (pts - pts.mean(0)) @ np.stack([e1, e2], 1)
+    _, vecs = np.linalg.eigh(h.T @ h)
+    phis = np.concatenate([np.linspace(0, np.pi, angles, endpoint=False), np.arctan2(vecs[1], vecs[0]) % np.pi])
+
+    def score(m, rho, p):
+        q = p - 2.0 * (p @ m - rho)[:, None] * m
+        sup = np.zeros(len(q), bool)
+        bad = np.zeros(len(q), bool)
+        for v in views:
+            r, obs, table = v.observed(q)
+            front = np.minimum(obs, table)
+            bad |= r < front - tolerance
+            sup |= np.abs(r - obs) <= tolerance
+        sup &= ~bad
+        return int(sup.sum()) - contradiction_weight * int(bad.sum()), int(sup.sum()), int(bad.sum())
+
+    best = (-np.inf, None, None, 0, 0)
+    for phi in phis:
+        m = np.cos(phi) * e1 + np.sin(phi) * e2
+        w = sample @ m
+        for rho in np.linspace(np.quantile(w, 0.1), np.quantile(w, 0.9), offsets):
+            s, sup, bad = score(m, rho, sample)
+            if s > best[0]:
+                best = (s, m, rho, sup, bad)
+    _, m, rho, sup, bad = best
+    # refine: finer offsets and angles about the best plane
+    phi0 = np.arctan2(m @ e2, m @ e1)
+    w = sample @ m
+    step = (np.quantile(w, 0.9) - np.quantile(w, 0.1)) / max(offsets - 1, 1)
+    for dphi in np.radians(np.linspace(-6, 6, 7)):
+        mm = np.cos(phi0 + dphi) * e1 + np.sin(phi0 + dphi) * e2
+        for rr in rho + np.linspace(-step, step, 9):
+            s, su, ba = score(mm, rr, sample)
+            if s > best[0]:
+                best = (s, mm, rr, su, ba)
+    _, m, rho, sup, bad = best
+    if bad > max_contradiction * len(sample):
+        return Completion(m, float(rho), sup, bad, np.zeros((0, 3)), np.zeros(0, np.int64))
+    q = pts - 2.0 * (pts @ m - rho)[:, None] * m
+    hidden = np.ones(len(q), bool)
+    for v in views:
+        r, obs, _ = v.observed(q)
+        hidden &= r > obs + hidden_margin
+    return Completion(m, float(rho), sup, bad, q[hidden], np.flatnonzero(hidden))
+
+
+def support_walls(points: np.ndarray, table_normal: np.ndarray, table_offset: float, normals: np.ndarray | None = None,
+                  cell: float = 0.002, max_height: float = 0.025, bottom: float = 0.002, spacing: float = 0.002,
+                  max_slope_cos: float = 0.87, skirt: float = 0.01, min_rise: float = 0.003,
+                  rise_radius_cells: int = 3) -> tuple[np.ndarray, np.ndarray]:
+    """Vertical walls under the outline of the low parts of an object on a table: points
+    ``(M, 3) float`` and their level, outward normals ``(M, 3) float``.
+
+    No camera above a table sees the underside of what lies on it: below the widest outline of a
+    knife handle or a spoon handle the surface turns under, out of sight, and the points near the
+    outline carry normals tilted far from horizontal, so no jaw closing level across the part finds
+    a contact it can trust. Such parts are taken to continue straight down to the table beneath
+    their outline seen from above (the object is inside this 2.5-D hull: conservative for
+    collisions, and a level jaw first touches the real part at its widest, where its normal is
+    level). The outline is that of the points' footprint on a ``cell`` grid (holes included);
+    a wall stands where the lowest point of an outline cell is at most ``max_height`` above the
+    table (higher ones get a ``skirt`` that deep: below the widest outline of a rim's lip or of a
+    handle's top the jaws meet the widest part first, whatever lies lower) and, with ``normals`` ``(N, 3)``, where
+    the surface there turns under (its lowest points' normals at least ``acos(max_slope_cos)``
+    from vertical, and the surface rises ``min_rise`` within ``rise_radius_cells`` cells inward:
+    the edge of a blade held above the table by its handle, of a plate or of a spoon's bowl does
+    not), from
+    ``bottom`` up to that point, one point every ``spacing`` metres, at the cell's outermost point."""
+    from scipy.ndimage import binary_closing, gaussian_filter, maximum_filter
+
+    up = np.asarray(table_normal, float)
+    e1 = np.cross(up, np.eye(3)[np.argmin(np.abs(up))])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(up, e1)
+    h = points @ up + table_offset
+    xy = np.stack([points @ e1, points @ e2], 1)
+    lo = xy.min(0) - 3 * cell
+    ij = np.floor((xy - lo) / cell).astype(int)
+    shape = tuple(ij.max(0) + 4)
+    occ = np.zeros(shape, bool)
+    occ[ij[:, 0], ij[:, 1]] = True
+    occ = binary_closing(occ, structure=np.ones((3, 3), bool)) | occ
+    pad = np.pad(occ, 1)
+    edge = occ & ~(pad[:-2, 1:-1] & pad[2:, 1:-1] & pad[1:-1, :-2] & pad[1:-1, 2:])
+    gy, gx = np.gradient(gaussian_filter(occ.astype(float), 1.5))
+    # the lowest point of each outline cell, and its outermost point along the outward direction
+    key = ij[:, 0] * shape[1] + ij[:, 1]
+    on_edge = edge.ravel()[key]
+    if not on_edge.any():
+        return np.zeros((0, 3)), np.zeros((0, 3))
+    on_edge &= h >= bottom + spacing  # a stray return just above the table does not hide the underside
+    if not on_edge.any():
+        return np.zeros((0, 3)), np.zeros((0, 3))
+    k, idx = key[on_edge], np.flatnonzero(on_edge)
+    cells, inv = np.unique(k, return_inverse=True)
+    low = np.full(len(cells), np.inf)
+    np.minimum.at(low, inv, h[idx])
+    steep = np.ones(len(cells), bool)
+    if normals is not None:  # mean |n . up| of each cell's points within 3 mm of its lowest
+        near = h[idx] <= low[inv] + 0.003
+        num = np.bincount(inv[near], weights=np.abs(normals[idx[near]] @ up), minlength=len(cells))
+        steep = num / np.maximum(np.bincount(inv[near], minlength=len(cells)), 1) <= max_slope_cos
+    ci, cj = np.divmod(cells, shape[1])
+    # a rounded part rises inward from its outline (a handle); a plate's or a shell's edge does not
+    # (a blade, the rim of a spoon's bowl), and its edge is not level: no wall there
+    top = np.full(shape, -np.inf)
+    np.maximum.at(top, (ij[:, 0], ij[:, 1]), h)
+    disk = np.hypot(*np.mgrid[-rise_radius_cells:rise_radius_cells + 1, -rise_radius_cells:rise_radius_cells + 1]) <= rise_radius_cells
+    steep &= maximum_filter(top, footprint=disk, mode="constant", cval=-np.inf)[ci, cj] >= low + min_rise
+    out = -np.stack([gy[ci, cj], gx[ci, cj]], 1)
+    out /= np.maximum(np.linalg.norm(out, axis=1, keepdims=True), 1e-12)
+    proj = np.einsum("ij,ij->i", xy[idx], out[inv])
+    far = np.full(len(cells), -np.inf)
+    np.maximum.at(far, inv, proj)
+    # position: the cell's points' mean, pushed out to the outermost one
+    mean = np.zeros((len(cells), 2))
+    np.add.at(mean, inv, xy[idx])
+    mean /= np.bincount(inv, minlength=len(cells))[:, None]
+    pos = mean + (far - np.einsum("ij,ij->i", mean, out))[:, None] * out
+    keep = steep
+    pos, low, out = pos[keep], low[keep], out[keep]
+    if not len(pos):
+        return np.zeros((0, 3)), np.zeros((0, 3))
+    base = np.where(low <= max_height, bottom, np.maximum(low - skirt, bottom))
+    n_up = np.floor((low - base) / spacing).astype(int)
+    rep = np.repeat(np.arange(len(pos)), n_up)
+    z = np.repeat(base, n_up) + spacing * (np.arange(len(rep)) - np.repeat(np.cumsum(n_up) - n_up, n_up))
+    p2, o2 = pos[rep], out[rep]
+    return p2[:, :1] * e1 + p2[:, 1:] * e2 + (z - table_offset)[:, None] * up, o2[:, :1] * e1 + o2[:, 1:] * e2
+
+
+class Visibility:
+    """Where a hand may go in a capture: the space the cameras saw to be free, or unseen but not
+    under the object. Behind an observed surface lies the unknown; what stands on a table is
+    supported, so the unknown *beneath* the object's footprint (seen from above, the completion
+    included) may hold more of it (the lower part of a mug's handle turned away from the camera,
+    the underside of a bowl's lip), while the unknown beside it (the narrow shadow behind a knife
+    handle lying on the table) is taken to be free."""
+
+    def __init__(self, points: np.ndarray, viewpoints: np.ndarray, table_normal: np.ndarray, table_offset: float,
+                 object_points: np.ndarray | None = None, pixel: float = 0.0025, margin: float = 0.004, cell: float = 0.003):
+        """``points`` ``(N, 3)``: everything the cameras at ``viewpoints`` ``(V, 3)`` saw;
+        ``object_points``: the object's (its footprint, see :meth:`footprint`; default ``points``)."""
+        self.up, self.off = np.asarray(table_normal, float), float(table_offset)
+        self.views = [DepthView(c, points, self.up, self.off, pixel=pixel, close_holes=False)
+                      for c in np.atleast_2d(viewpoints)]
+        self.margin, self.cell = float(margin), float(cell)
+        e1 = np.cross(self.up, np.eye(3)[np.argmin(np.abs(self.up))])
+        self.e = np.stack([e1 / np.linalg.norm(e1), np.cross(self.up, e1 / np.linalg.norm(e1))], 1)  # (3, 2)
+        self.footprint(points if object_points is None else object_points)
+
+    def footprint(self, points: np.ndarray) -> None:
+        """Set the object's footprint: the highest of ``points`` ``(N, 3)`` per ``cell`` of the table
+        (holes of one cell closed)."""
+        from scipy.ndimage import binary_closing
+
+        xy = points @ self.e
+        self.lo = xy.min(0) - 2 * self.cell
+        ij = np.floor((xy - self.lo) / self.cell).astype(int)
+        top = np.full(tuple(ij.max(0) + 3), -np.inf)
+        np.maximum.at(top, (ij[:, 0], ij[:, 1]), points @ self.up + self.off)
+        hole = binary_closing(np.isfinite(top), structure=np.ones((3, 3), bool)) & ~np.isfinite(top)
+        if hole.any():  # a cell the sampling missed inside the footprint: its neighbours' lowest top
+            from scipy.ndimage import minimum_filter
+
+            fill = minimum_filter(np.where(np.isfinite(top), top, np.inf), size=3, mode="constant", cval=np.inf)
+            top[hole] = fill[hole]
+        self.top = top
+
+    def under(self, p: np.ndarray) -> np.ndarray:
+        """``(K,) bool``: points below the object's footprint (under its top surface)."""
+        ij = np.floor((p @ self.e - self.lo) / self.cell).astype(int)
+        inside = np.all((ij >= 0) & (ij < np.array(self.top.shape)), axis=1)
+        out = np.zeros(len(p), bool)
+        out[inside] = (p[inside] @ self.up + self.off) < self.top[ij[inside, 0], ij[inside, 1]]
+        return out
+
+    def hidden(self, p: np.ndarray) -> np.ndarray:
+        """``(K,) bool``: points more than ``margin`` behind what every camera observed along their ray."""
+        out = np.ones(len(p), bool)
+        for v in self.views:
+            out &= v.behind(p, self.margin)
+        return out
+
+    def blocked(self, p: np.ndarray) -> np.ndarray:
+        """``(K,) bool``: points in the unknown beneath the object (see the class)."""
+        out = self.under(p)
+        if out.any():
+            out[out] = self.hidden(p[out])
+        return out
+
+    def hands_hidden(self, poses: np.ndarray, grid: np.ndarray, extents: np.ndarray | None = None, hand=None,
+                     chunk: int = 512, step: float = 0.015, gap: float = 0.006) -> np.ndarray:
+        """``(K,) bool``: hands ``poses`` ``(K, 4, 4)`` with a point of ``grid`` ``(G, 3)`` (their
+        fingers and palm, gripper frame) in the unseen space; with ``extents`` ``(K, 2)`` (the
+        lateral extent of what each holds, gripper frame) and the ``hand``, also those whose jaws
+        sweep the unseen space beneath the object on their way to it (the underside of a rim, the
+        hidden side of a handle that a jaw would touch first)."""
+        out = np.zeros(len(poses), bool)
+        sweep = None
+        if extents is not None:  # closing-region grid in x and z; y is scaled per hand below
+            xs = np.linspace(hand.palm_x, hand.tip_x, int(np.ceil(hand.finger_depth / step)) + 1)
+            zs = np.linspace(-hand.hand_height / 2, hand.hand_height / 2, 3)
+            ts = np.linspace(0.0, 1.0, int(np.ceil(hand.half_opening / step)) + 1)
+            X, Z, T = (a.ravel() for a in np.meshgrid(xs, zs, ts, indexing="ij"))
+            sweep = (X, Z, T)
+        for s in range(0, len(poses), chunk):
+            P = poses[s : s + chunk]
+            q = np.matmul(P[:, :3, :3], grid.T).transpose(0, 2, 1) + P[:, None, :3, 3]
+            body = self.hidden(q.reshape(-1, 3)).reshape(len(P), -1).any(1)  # fingers and palm: seen space only
+            q = None
+            if sweep is not None:  # from each jaw (y = -+o) to ``gap`` short of the extent's border
+                X, Z, T = sweep
+                o = hand.half_opening
+                lo = np.clip(extents[s : s + chunk, 0].astype(float) - gap, -o, o)
+                hi = np.clip(extents[s : s + chunk, 1].astype(float) + gap, -o, o)
+                yl = -o + T[None] * (lo[:, None] + o)
+                yr = o - T[None] * (o - hi[:, None])
+                loc = np.concatenate([np.stack([np.broadcast_to(X, yl.shape), yl, np.broadcast_to(Z, yl.shape)], -1),
+                                      np.stack([np.broadcast_to(X, yr.shape), yr, np.broadcast_to(Z, yr.shape)], -1)], 1)
+                loc = np.where(np.isnan(loc), 0.0, loc)
+                q = np.matmul(loc, P[:, :3, :3].transpose(0, 2, 1)) + P[:, None, :3, 3]
+                body |= self.blocked(q.reshape(-1, 3)).reshape(len(P), -1).any(1)
+            out[s : s + chunk] = body
+        return out
+
+
+def hand_grid(hand, step: float = 0.01, palm_step: float = 0.02) -> np.ndarray:
+    """``(G, 3) float``: points filling the fingers (about ``step`` apart, the faces that meet the
+    object included) and the palm (``palm_step``) of ``hand``, gripper frame."""
+    out = []
+    for b in hand.boxes():
+        st = palm_step if b.name == "palm" else step
+        axes = [np.linspace(lo, hi, max(2, int(np.ceil((hi - lo) / st)) + 1)) for lo, hi in zip(b.lo, b.hi)]
+        out.append(np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 3))
+    return np.concatenate(out)

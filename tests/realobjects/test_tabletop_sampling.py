@@ -1,0 +1,156 @@
+"""The table-aware sampler on a real object (the knife lying on the table, one view) and its parts."""
+import numpy as np
+import pytest
+
+from grasp.geometry import DEFAULT_HAND
+
+
+def test_candidates_on_the_knife_clear_the_table_and_hold_its_handle(knife, knife_capture, knife_checker):
+    from grasp.candidates import tabletop_candidates
+
+    cap = knife_capture
+    c = tabletop_candidates(cap.cloud, viewpoint=cap.cameras, seed=0)
+    res = knife_checker.check(c.sampled.poses, cap.object_pose)
+    assert res.table_free.all()
+    assert res.good.mean() >= 0.9
+    assert len(c.kept) >= 25
+    kept_good = res.good[c.kept]
+    assert (res.held_part[c.kept][kept_good] == knife.part_names.index("handle")).any()
+    assert c.plane is not None and c.plane[2] > 0.99  # the table, oriented towards the object
+    assert c.sampled.completed is not None and len(c.sampled.completed) > 0
+
+
+def test_without_the_table_the_sampler_goes_through_it(knife_capture, knife_checker):
+    from grasp import scene
+    from grasp.sampler import sample_grasps
+
+    cap = knife_capture
+    obj, info = scene.extract_object(cap.cloud, seed=0, eps=0.015, keep_above=0.003)
+    blind = sample_grasps(obj, n=60, seed=0, config=None)
+    aware = sample_grasps(obj, n=60, seed=0, table=info.plane)
+    assert knife_checker.check(blind.poses, cap.object_pose).table_free.mean() < 0.5
+    assert knife_checker.check(aware.poses, cap.object_pose).table_free.all()
+
+
+def test_table_depth_windows():
+    from grasp.sampler.table import Table
+
+    pts = np.array([[0, 0, 0.01], [0, 0, 0.02], [0, 0, 0.015]])
+    t = Table([0, 0, 2.0, 0], pts, DEFAULT_HAND, clearance=0.004, retreat=0.05)
+    assert np.allclose(t.normal, [0, 0, 1]) and t.offset == 0
+    flipped = Table([0, 0, -1.0, 0], pts, DEFAULT_HAND, 0.004, 0.05)
+    assert np.allclose(flipped.normal, [0, 0, 1])  # towards the object
+    o = np.array([[0, 0, 0.05]] * 3)
+    x = np.array([[0, 0, -1.0], [0, 0, 1.0], [1.0, 0, 0]])  # down, up, level
+    y = np.array([[1.0, 0, 0], [1.0, 0, 0], [0, 1.0, 0]])
+    z = np.cross(x, y)
+    lo, hi = t.terms(o, x, y, z).limits(np.zeros(3, np.float32))
+    # down: the tips (0.03 ahead) and 1 cm of finger height stay 4 mm over the table
+    assert lo[0] == -np.inf and hi[0] == pytest.approx(0.05 - 0.03 - 0.004, abs=1e-6)
+    assert lo[1] > 0.05 and hi[1] == np.inf  # up: only once retreated 5 cm the hand clears the table
+    assert lo[2] == -np.inf and hi[2] == np.inf  # level, 5 cm up: free at any depth
+    low = t.terms(o - [0, 0, 0.045], x, y, z).limits(np.zeros(3, np.float32))
+    assert low[0][2] > low[1][2]  # level at 5 mm: the fingers' height reaches the table, no depth works
+    with pytest.raises(Exception, match="table plane"):
+        Table([0, 0, 0, 1.0], pts, DEFAULT_HAND, 0.004, 0.05)
+
+
+def _ray_cast(mesh, eye, n=240, fov=0.5):
+    import open3d as o3d
+
+    scene = o3d.t.geometry.RaycastingScene()
+    scene.add_triangles(o3d.t.geometry.TriangleMesh.from_legacy(mesh))
+    centre = np.asarray(mesh.get_center())
+    f = centre - eye
+    f /= np.linalg.norm(f)
+    r = np.cross(f, [0, 0, 1.0])
+    r /= np.linalg.norm(r)
+    d = np.cross(f, r)
+    u, v = np.meshgrid(np.linspace(-fov, fov, n), np.linspace(-fov, fov, n))
+    dirs = f + u.ravel()[:, None] * r + v.ravel()[:, None] * d
+    dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
+    hit = scene.cast_rays(o3d.core.Tensor(np.c_[np.broadcast_to(eye, dirs.shape), dirs].astype(np.float32)))
+    t = hit["t_hit"].numpy()
+    ok = np.isfinite(t)
+    return eye + dirs[ok] * t[ok, None]
+
+
+def test_the_hidden_side_of_a_symmetric_object_is_completed():
+    import open3d as o3d
+
+    from grasp.sampler.completion import complete_by_symmetry
+
+    # a low bar with a block at one end (a hammer lying on the table): symmetric about y = 0 only
+    box = o3d.geometry.TriangleMesh.create_box(0.12, 0.03, 0.02).translate([-0.06, -0.015, 0.0])
+    box += o3d.geometry.TriangleMesh.create_box(0.03, 0.03, 0.035).translate([0.03, -0.015, 0.0])
+    eye = np.array([0.0, -0.35, 0.42])  # in front and above: the back faces are hidden
+    seen = _ray_cast(box, eye)
+    seen = seen[seen[:, 2] > 0.003]
+    comp = complete_by_symmetry(seen, eye[None], np.array([0, 0, 1.0]), 0.0)
+    assert len(comp.added) > 50
+    assert abs(abs(comp.normal[1]) - 1) < 0.05 and abs(comp.offset) < 0.003  # the plane y = 0
+    assert comp.added[:, 1].max() > 0.012  # the far side, y = +0.015, which no ray reached
+    assert np.abs(np.abs(comp.added[:, 1]).max() - 0.015) < 0.003
+
+
+def test_walls_stand_under_a_rounded_handle_but_not_under_a_raised_plate():
+    from grasp.sampler.completion import support_walls
+    from grasp.sampler.normals import estimate_normals
+
+    t = np.linspace(0, np.pi, 40)
+    s = np.linspace(-0.05, 0.05, 60)
+    arc = np.stack([np.cos(t) * 0.008, 0.007 + np.sin(t) * 0.008], 1)  # top half of a 16 mm rod, axis 7 mm up
+    rod = np.concatenate([np.c_[np.full(len(arc), x), arc] for x in s])[:, [0, 1, 2]]
+    rod = rod[:, [0, 1, 2]]
+    walls, normals = support_walls(rod, np.array([0, 0, 1.0]), 0.0, estimate_normals(rod))
+    assert len(walls) > 0 and np.abs(normals[:, 2]).max() < 1e-6  # level normals
+    assert np.abs(np.abs(walls[:, 1]) - 0.008).max() < 0.0025  # under the rod's widest outline
+    assert walls[:, 2].max() < 0.008
+    gx, gy = np.meshgrid(np.linspace(-0.05, 0.05, 50), np.linspace(-0.012, 0.012, 13))
+    plate = np.c_[gx.ravel(), gy.ravel(), np.full(gx.size, 0.008)]  # a blade held 8 mm over the table
+    none, _ = support_walls(plate, np.array([0, 0, 1.0]), 0.0, estimate_normals(plate))
+    assert len(none) == 0
+
+
+def test_covering_selection_reaches_every_region_with_candidates():
+    from grasp.geometry import pose_from_axes
+    from grasp.sampler.coverage import grasp_regions, select_covering
+
+    rng = np.random.default_rng(0)
+    body = rng.normal(size=(3000, 3)) * [0.05, 0.05, 0.03]
+    small = rng.normal(size=(60, 3)) * 0.004 + [0.0, 0.0, 0.25]  # a part apart from the body
+    cloud = np.concatenate([body, small])
+    pos = np.concatenate([body[rng.choice(3000, 300)], small[:4]])
+    poses = pose_from_axes(pos, np.tile([0, 0, -1.0], (len(pos), 1)), np.tile([1.0, 0, 0], (len(pos), 1)))
+    region, _ = grasp_regions(poses, cloud, 3)
+    keep = select_covering(poses, cloud, 6, seed=0, n_regions=3)
+    assert len(set(keep)) == 6
+    assert set(region[keep]) == set(region)  # one pick at least in every region that has candidates
+    assert (keep >= 300).any()  # the small part's grasps among them
+
+
+def test_table_removal_keeps_the_low_points_of_objects_and_is_reproducible():
+    from grasp.scene import remove_plane
+
+    rng = np.random.default_rng(0)
+    table = np.c_[rng.uniform(-0.2, 0.2, (20000, 2)), rng.normal(0, 0.001, 20000)]
+    rod = np.c_[rng.uniform(-0.05, 0.05, 800), rng.uniform(-0.008, 0.008, 800), rng.uniform(0.0, 0.015, 800)]
+    cloud = np.concatenate([table, rod])
+    rest, _ = remove_plane(cloud, seed=0)
+    kept, plane2 = remove_plane(cloud, seed=0, keep_above=0.003)
+    assert len(kept) > len(rest)  # the 3-5 mm band of the rod stays
+    assert (kept[:, 2] > 0.0025).all() and len(kept) < len(rod) + 30
+    assert plane2[2] > 0.999
+    again = [remove_plane(cloud, seed=0, keep_above=0.003)[1] for _ in range(3)]
+    assert all(np.array_equal(p, plane2) for p in again)  # threaded RANSAC, refined: the same plane
+
+
+def test_visibility_hides_what_lies_behind_the_observed_surface():
+    from grasp.sampler.completion import Visibility
+
+    gx, gy = np.meshgrid(np.linspace(-0.05, 0.05, 41), np.linspace(-0.05, 0.05, 41))
+    top = np.c_[gx.ravel(), gy.ravel(), np.full(gx.size, 0.05)]  # a 5 cm high slab's top, seen from above
+    vis = Visibility(top, np.array([[0, 0, 0.6]]), np.array([0, 0, 1.0]), 0.0)
+    q = np.array([[0, 0, 0.06], [0, 0, 0.02], [0.2, 0, 0.02]])
+    assert vis.hidden(q).tolist() == [False, True, False]
+    assert vis.blocked(q).tolist() == [False, True, False]
