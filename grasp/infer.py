@@ -107,9 +107,10 @@ def load_model(run_dir: str | Path, kg_spec: str | None = None):
             raise InferError("this run fine-tuned its node embeddings; it needs the graph it was trained on")
         # the graph changed (an added class or task): reuse every weight, keep the new graph's
         # node table (frozen text embeddings, identical rows for the nodes both graphs share)
+        seen = state.get("_extra_state", {}).get("seen")  # nodes trained on, by name (transfer="graph")
         state = {k: v for k, v in state.items() if k not in ("_extra_state", "nodes.table")}
         state["nodes.table"] = own["nodes.table"]
-        state["_extra_state"] = own["_extra_state"]
+        state["_extra_state"] = {**own["_extra_state"], **({"seen": seen} if seen is not None else {})}
     try:
         model.load_state_dict(state)
     except RuntimeError as exc:

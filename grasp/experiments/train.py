@@ -245,6 +245,8 @@ def _train(cfg: RunConfig, model, inputs: Inputs, train_samples: list[Sample], o
     from tqdm import tqdm
 
     train = group_items(train_samples)
+    if hasattr(model, "observe"):  # nodes of the training data; the others borrow from them (transfer="graph")
+        model.observe({s.task for s in train_samples} | {inputs.data.synsets[s.obj] for s in train_samples})
     ckpt = out / CHECKPOINT
     trainable = model
     if world.size > 1:

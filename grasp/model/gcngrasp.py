@@ -16,6 +16,7 @@ from .embeddings import NodeTable
 from .errors import ConfigError
 from .gcn import KnowledgeGCN, NodeGCN, adjacency_matrix
 from .pointnet import build_encoder
+from .transfer import neighbourhood_similarity, transfer_matrix
 
 
 def evaluator(in_dim: int, hidden: int, layers: int) -> nn.Sequential:
@@ -75,16 +76,56 @@ class GCNGrasp(GraspModel):
         else:
             raise ConfigError(f"fusion must be 'graph', 'nodes' or 'film', not {cfg.fusion!r}")
         self._pose_mlp(D)
+        if cfg.transfer not in ("none", "graph"):
+            raise ConfigError(f"transfer must be 'none' or 'graph', not {cfg.transfer!r}")
+        if cfg.transfer == "graph" and cfg.fusion == "graph":
+            raise ConfigError("transfer='graph' needs fusion 'nodes' or 'film' (node outputs shared by the batch)")
+        self.register_buffer("node_sim", neighbourhood_similarity(a), persistent=False)  # (V, V) Jaccard
+        self.register_buffer("node_type", torch.as_tensor(adjacency.node_type, dtype=torch.long), persistent=False)
+        self.register_buffer("seen", torch.ones(adjacency.num_nodes, dtype=torch.bool), persistent=False)  # (V,)
+        self._transfer = None  # (V, V) cached transfer_matrix, None = to compute
+
+    # ---- nodes seen in training (transfer="graph") ----------------------------------------------
+    def observe(self, names) -> None:
+        """Mark the task and class nodes of the training data as seen (the others will borrow
+        from them, see :mod:`grasp.model.transfer`); recorded in checkpoints by name."""
+        seen = torch.zeros_like(self.seen)
+        seen[[self.node_names.index(n) for n in set(names)]] = True
+        self.seen.copy_(seen)
+        self._transfer = None
+
+    def get_extra_state(self):
+        state = super().get_extra_state()
+        if not bool(self.seen.all()):
+            state["seen"] = [n for n, k in zip(self.node_names, self.seen.tolist()) if k]
+        return state
+
+    def set_extra_state(self, state) -> None:
+        super().set_extra_state(state)
+        self.seen.fill_(True)
+        self._transfer = None
+        if "seen" in state:  # names: a changed graph (an added task) maps them onto its own nodes
+            index = {n: i for i, n in enumerate(self.node_names)}
+            self.seen.fill_(False)
+            self.seen[[index[n] for n in state["seen"] if n in index]] = True
+
+    def transferred(self, h: torch.Tensor) -> torch.Tensor:
+        """Node outputs with unseen nodes' rows replaced by their borrowed mixture: (V, F) -> (V, F)."""
+        if self.cfg.transfer != "graph" or bool(self.seen.all()):
+            return h
+        if self._transfer is None or self._transfer.device != h.device:
+            self._transfer = transfer_matrix(self.node_sim, self.seen, self.node_type, self.cfg.transfer_tau)
+        return self._transfer @ h  # (V, V) @ (V, F)
 
     def judge(self, g: torch.Tensor, task_idx: torch.Tensor, class_idx: torch.Tensor) -> torch.Tensor:
         """g: (B, D) shape embedding -> grasp node input; -> (B,) logits."""
         if self.cfg.fusion == "film":  # task and class modulate the shape features (Perez et al. 2018)
             x = self.nodes()  # (V, D)
-            h = torch.cat([self.gcn(x), x], dim=-1)  # (V, K + D): graph neighbourhood + the node's own text
+            h = self.transferred(torch.cat([self.gcn(x), x], dim=-1))  # (V, K + D): graph neighbourhood + own text
             gamma, beta = self.semantic(torch.cat([h[task_idx], h[class_idx]], dim=-1)).chunk(2, dim=-1)  # (B, K) x2
             return self.evaluator(torch.relu(self.shape_in(g) * (1 + gamma) + beta)).squeeze(-1)
         if self.cfg.fusion == "nodes":
-            h = self.gcn(self.nodes())  # (V, K) once per batch
+            h = self.transferred(self.gcn(self.nodes()))  # (V, K) once per batch
             return self.evaluator(torch.cat([g, h[task_idx], h[class_idx]], dim=-1)).squeeze(-1)
         z = self.gcn(self.nodes(), g, task_idx, class_idx)  # (B, K) grasp node after L layers
         return self.evaluator(z).squeeze(-1)  # (B,) logits
