@@ -110,3 +110,34 @@ def test_data_commands(tiny, tmp_path):
     assert code == 1 and "unknown object" in out
     code, out = run("data", "split", tiny, "--kind", "class", "--json")
     assert code == 0 and len(json.loads(out)["class"]) == 4
+
+
+def test_ceilings_of_the_part_rule(tiny, tmp_path, capsys):
+    from grasp.data.rules import intent
+    from grasp.experiments import ceiling
+
+    d = taskgrasp.load(tiny)
+    rows = ceiling.ceilings(d, "task")
+    assert len(rows) == 4
+    sim = ceiling.similarities(d, "graph")
+    for fold, r in zip(splits.read_splits(d, "task", stage1_negatives=False), rows):
+        assert r["truth"]["intent_right"] == 1.0
+        known = sorted({s.task for s in fold["train"]})
+        test_tasks = sorted({s.task for s in fold["test"]})
+        chosen = ceiling.intents(test_tasks, known, "graph", sim)
+        for t in test_tasks:  # the intent of the known task with the most shared graph neighbours
+            best = max(sim[(t, k)] for k in known)
+            assert chosen[t] in {intent(k) for k in known if sim[(t, k)] == best}
+        right = sum(chosen[t] == intent(t) for t in test_tasks) / len(test_tasks)
+        assert r["graph"]["intent_right"] == right
+        if right == 1.0:  # the same intents: the same scores
+            assert np.isclose(r["graph"]["within_task"], r["truth"]["within_task"], equal_nan=True)
+    assert ceiling.main(["--data", str(tiny), "--split", "instance"]) == 0
+    assert "truth" in capsys.readouterr().out
+
+    from tests.data.conftest import write_miniature
+
+    bare = write_miniature(tmp_path / "release")  # the released format: no side information
+    assert ceiling.main(["--data", str(bare)]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "side information" in err[0]
