@@ -43,9 +43,13 @@ On a table (``sample_grasps(cloud, table=plane, viewpoint=camera, capture=scene)
 :mod:`~grasp.sampler.tabletop`): the plane stays an obstacle (a depth window per hand,
 :mod:`~grasp.sampler.table`), two more hand axes come from the table (level fingers from the
 side, straight down onto low parts), the hidden side of a single view is completed by mirror
-symmetry, low parts get walls under their outline and rims short skirts (their undersides are
-never seen), and, with the camera known, hands stay in the space it saw
-(:mod:`~grasp.sampler.completion`). :func:`~grasp.sampler.coverage.select_covering` keeps a few
+symmetry (a second plane across the line of sight for objects with more than one, a bowl or a
+cup), low parts get walls under their outline and rims short skirts (their undersides are
+never seen), and, with the camera known, hands stay in the space it saw or whose mirror image it
+saw (:mod:`~grasp.sampler.completion`). When the strict pass finds fewer than
+``SamplerConfig.widen_below`` grasps, the search widens once: orientations between the first
+ones, fingertip depths, fresh seeds on the parts with the fewest grasps (never a hand the
+checks reject). :func:`~grasp.sampler.coverage.select_covering` keeps a few
 grasps that cover the object's regions. Without ``table`` nothing of this runs and the results
 are those of the sampler without it.
 

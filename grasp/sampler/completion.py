@@ -18,7 +18,7 @@ range along any ray is computed from the plane.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -99,24 +99,39 @@ class Completion:
     contradictions: int
     added: np.ndarray
     source: np.ndarray  # (M,) int: the point each added one mirrors
+    planes: list = field(default_factory=list)  # [(normal (3,), offset)]: every plane accepted, the best first
+    plane_of: np.ndarray | None = None  # (M,) int: the plane (index into planes) each added point comes from
 
     def mirror_vectors(self, v: np.ndarray) -> np.ndarray:
         """``(M, 3)``: directions ``v`` ``(N, 3)`` of the source points mirrored like the points."""
         w = v[self.source]
-        return w - 2.0 * (w @ self.normal)[:, None] * self.normal
+        if not self.planes or self.plane_of is None:
+            return w - 2.0 * (w @ self.normal)[:, None] * self.normal
+        m = np.stack([pl[0] for pl in self.planes])[self.plane_of]
+        return w - 2.0 * np.einsum("ij,ij->i", w, m)[:, None] * m
 
 
 def complete_by_symmetry(points: np.ndarray, viewpoints: np.ndarray, table_normal: np.ndarray, table_offset: float,
                          seed: int = 0, search_points: int = 800, angles: int = 24, offsets: int = 25,
                          tolerance: float = 0.003, hidden_margin: float = 0.002, pixel: float = 0.0025,
-                         max_contradiction: float = 0.15, contradiction_weight: int = 6) -> Completion:
+                         max_contradiction: float = 0.15, contradiction_weight: int = 6,
+                         second_plane: bool = False, second_contradiction: float = 0.01,
+                         second_support: float = 0.25, second_angle: float = 30.0) -> Completion:
     """Mirror ``points`` ``(N, 3)`` (one object, above the table ``table_normal . p + table_offset
     = 0``, ``table_normal`` unit and towards the object) about the vertical plane that agrees best
     with what the cameras at ``viewpoints`` ``(V, 3)`` saw; returns a :class:`Completion` whose
     ``added`` points are the mirrored ones hidden from every camera (``hidden_margin`` behind what
     each saw). Score of a plane: mirrored sample points within ``tolerance`` of an observed range,
     minus ``contradiction_weight`` times those seen in front of it; no completion (no points) when the best plane's
-    contradictions exceed ``max_contradiction`` of the sample. Deterministic for ``seed``."""
+    contradictions exceed ``max_contradiction`` of the sample. Deterministic for ``seed``.
+
+    With ``second_plane``, an object with more than one symmetry (a bowl, a cup: every vertical plane
+    through the axis) is mirrored about a second plane too: the best plane agrees best with what the
+    camera saw because it maps the seen side onto itself (it contains the line of sight), which adds
+    little; the second is the plane most across the line of sight (mapping the near side onto the
+    far side) among those at least ``second_angle`` degrees from the best that are contradicted
+    hardly more than it (``second_contradiction`` of the sample) and supported by at least
+    ``second_support`` of its support."""
     pts = np.asarray(points, float)
     up = np.asarray(table_normal, float)
     views = [DepthView(c, pts, up, table_offset, pixel=pixel) for c in np.atleast_2d(viewpoints)]
@@ -130,8 +145,9 @@ def complete_by_symmetry(points: np.ndarray, viewpoints: np.ndarray, table_norma
     _, vecs = np.linalg.eigh(h.T @ h)
     phis = np.concatenate([np.linspace(0, np.pi, angles, endpoint=False), np.arctan2(vecs[1], vecs[0]) % np.pi])
 
-    def score(m, rho, p):
-        q = p - 2.0 * (p @ m - rho)[:, None] * m
+    def scores(m, rhos, p):  # (score, support, contradictions) of the planes m . x = rho for each of rhos
+        d = p @ m
+        q = (p[None] - (2.0 * (d[None] - np.asarray(rhos, float)[:, None]))[..., None] * m).reshape(-1, 3)
         sup = np.zeros(len(q), bool)
         bad = np.zeros(len(q), bool)
         for v in views:
@@ -140,36 +156,65 @@ def complete_by_symmetry(points: np.ndarray, viewpoints: np.ndarray, table_norma
             bad |= r < front - tolerance
             sup |= np.abs(r - obs) <= tolerance
         sup &= ~bad
-        return int(sup.sum()) - contradiction_weight * int(bad.sum()), int(sup.sum()), int(bad.sum())
+        su, ba = sup.reshape(len(rhos), -1).sum(1), bad.reshape(len(rhos), -1).sum(1)
+        return [(int(a) - contradiction_weight * int(b), int(a), int(b)) for a, b in zip(su, ba)]
 
     best = (-np.inf, None, None, 0, 0)
+    grid = []  # every plane of the search: (score, normal, offset, support, contradictions)
     for phi in phis:
         m = np.cos(phi) * e1 + np.sin(phi) * e2
         w = sample @ m
-        for rho in np.linspace(np.quantile(w, 0.1), np.quantile(w, 0.9), offsets):
-            s, sup, bad = score(m, rho, sample)
+        rhos = np.linspace(np.quantile(w, 0.1), np.quantile(w, 0.9), offsets)
+        for rho, (s, sup, bad) in zip(rhos, scores(m, rhos, sample)):
+            grid.append((s, m, rho, sup, bad))
             if s > best[0]:
                 best = (s, m, rho, sup, bad)
-    _, m, rho, sup, bad = best
-    # refine: finer offsets and angles about the best plane
-    phi0 = np.arctan2(m @ e2, m @ e1)
-    w = sample @ m
-    step = (np.quantile(w, 0.9) - np.quantile(w, 0.1)) / max(offsets - 1, 1)
-    for dphi in np.radians(np.linspace(-6, 6, 7)):
-        mm = np.cos(phi0 + dphi) * e1 + np.sin(phi0 + dphi) * e2
-        for rr in rho + np.linspace(-step, step, 9):
-            s, su, ba = score(mm, rr, sample)
-            if s > best[0]:
-                best = (s, mm, rr, su, ba)
+
+    def refine(best, accept=lambda su, ba: True):  # finer offsets and angles about a plane
+        _, m, rho, _, _ = best
+        phi0 = np.arctan2(m @ e2, m @ e1)
+        w = sample @ m
+        step = (np.quantile(w, 0.9) - np.quantile(w, 0.1)) / max(offsets - 1, 1)
+        for dphi in np.radians(np.linspace(-6, 6, 7)):
+            mm = np.cos(phi0 + dphi) * e1 + np.sin(phi0 + dphi) * e2
+            rrs = rho + np.linspace(-step, step, 9)
+            for rr, (s, su, ba) in zip(rrs, scores(mm, rrs, sample)):
+                if s > best[0] and accept(su, ba):
+                    best = (s, mm, rr, su, ba)
+        return best
+
+    best = refine(best)
     _, m, rho, sup, bad = best
     if bad > max_contradiction * len(sample):
         return Completion(m, float(rho), sup, bad, np.zeros((0, 3)), np.zeros(0, np.int64))
-    q = pts - 2.0 * (pts @ m - rho)[:, None] * m
-    hidden = np.ones(len(q), bool)
-    for v in views:
-        r, obs, _ = v.observed(q)
-        hidden &= r > obs + hidden_margin
-    return Completion(m, float(rho), sup, bad, q[hidden], np.flatnonzero(hidden))
+    planes = [(m, float(rho))]
+    if second_plane:
+        limit = bad + second_contradiction * len(sample)
+        f = np.mean([v.f - (v.f @ up) * up for v in views], axis=0)
+        f /= max(np.linalg.norm(f), 1e-12)
+        cos_apart = np.cos(np.radians(second_angle))
+
+        def ok2(su, ba):
+            return ba <= limit and su >= second_support * sup
+
+        cands = [g for g in grid if ok2(g[3], g[4]) and abs(g[1] @ m) <= cos_apart]
+        if cands:
+            across = max(abs(g[1] @ f) for g in cands)
+            sec = max((g for g in cands if abs(g[1] @ f) >= across - 1e-9), key=lambda g: g[0])
+            sec = refine(sec, ok2)
+            planes.append((sec[1], float(sec[2])))
+    added, source, plane_of = [], [], []
+    for i, (mm, rr) in enumerate(planes):
+        q = pts - 2.0 * (pts @ mm - rr)[:, None] * mm
+        hidden = np.ones(len(q), bool)
+        for v in views:
+            r, obs, _ = v.observed(q)
+            hidden &= r > obs + hidden_margin
+        added.append(q[hidden])
+        source.append(np.flatnonzero(hidden))
+        plane_of.append(np.full(int(hidden.sum()), i, np.int64))
+    return Completion(m, float(rho), sup, bad, np.concatenate(added), np.concatenate(source), planes,
+                      np.concatenate(plane_of))
 
 
 def support_walls(points: np.ndarray, table_normal: np.ndarray, table_offset: float, normals: np.ndarray | None = None,
@@ -273,6 +318,8 @@ class Visibility:
         self.views = [DepthView(c, points, self.up, self.off, pixel=pixel, close_holes=False)
                       for c in np.atleast_2d(viewpoints)]
         self.margin, self.cell = float(margin), float(cell)
+        self.mirror = None  # [(normal (3,), offset)]: the symmetry planes of the completion, see set_mirror
+        self.footprint_margin = 0.012  # the second plane frees the unseen space over the footprint grown by this
         e1 = np.cross(self.up, np.eye(3)[np.argmin(np.abs(self.up))])
         self.e = np.stack([e1 / np.linalg.norm(e1), np.cross(self.up, e1 / np.linalg.norm(e1))], 1)  # (3, 2)
         self.footprint(points if object_points is None else object_points)
@@ -294,6 +341,15 @@ class Visibility:
             fill = minimum_filter(np.where(np.isfinite(top), top, np.inf), size=3, mode="constant", cval=np.inf)
             top[hole] = fill[hole]
         self.top = top
+        self._grown = None  # the footprint grown by footprint_margin (over_footprint), made when needed
+
+    def set_mirror(self, planes) -> None:
+        """Take the object to be mirror symmetric about each plane ``normal . p = offset`` of
+        ``planes`` ``[(normal (3,), offset)]`` (those :func:`complete_by_symmetry` accepted): the
+        unseen space is then free where a mirror image of it was seen free (the inside behind a
+        bowl's near rim mirrors the inside in front of its far wall); about the second and later
+        planes only over the object's footprint (a mug's handle turned away is beside it, unseen)."""
+        self.mirror = [(np.asarray(m, float), float(r)) for m, r in planes] or None
 
     def under(self, p: np.ndarray) -> np.ndarray:
         """``(K,) bool``: points below the object's footprint (under its top surface)."""
@@ -304,10 +360,37 @@ class Visibility:
         return out
 
     def hidden(self, p: np.ndarray) -> np.ndarray:
-        """``(K,) bool``: points more than ``margin`` behind what every camera observed along their ray."""
+        """``(K,) bool``: points more than ``margin`` behind what every camera observed along their ray
+        (with a mirror plane: their mirror images too)."""
         out = np.ones(len(p), bool)
         for v in self.views:
             out &= v.behind(p, self.margin)
+        for i, (m, rho) in enumerate(self.mirror or ()):  # ... and so are its mirror images (set_mirror)
+            if not out.any():
+                break
+            q = p[out]
+            q = q - 2.0 * (q @ m - rho)[:, None] * m
+            still = np.ones(len(q), bool)
+            for v in self.views:
+                still &= v.behind(q, self.margin)
+            if i > 0:  # a second symmetry frees only what lies over the footprint (not a hidden handle beside it)
+                still |= ~self.over_footprint(p[out])
+            out[out] = still
+        return out
+
+    def over_footprint(self, p: np.ndarray) -> np.ndarray:
+        """``(K,) bool``: points over (or under) the object's footprint grown by ``footprint_margin``."""
+        if self._grown is None:
+            from scipy.ndimage import binary_dilation
+
+            r = int(np.ceil(self.footprint_margin / self.cell))
+            disk = np.hypot(*np.mgrid[-r:r + 1, -r:r + 1]) <= r
+            self._grown = binary_dilation(np.pad(np.isfinite(self.top), r), structure=disk)
+        r = int(np.ceil(self.footprint_margin / self.cell))
+        ij = np.floor((p @ self.e - self.lo) / self.cell).astype(int) + r
+        inside = np.all((ij >= 0) & (ij < np.array(self._grown.shape)), axis=1)
+        out = np.zeros(len(p), bool)
+        out[inside] = self._grown[ij[inside, 0], ij[inside, 1]]
         return out
 
     def blocked(self, p: np.ndarray) -> np.ndarray:

@@ -63,6 +63,18 @@ class SamplerConfig:
     table_retreat: float = 0.05
     table_hand_axes: tuple[str, ...] = ("vertical", "horizontal")  # see grasp.sampler.table
     unseen_occupied: bool = True  # with a viewpoint: hands must stay in the space the camera(s) saw free
+    mirror_visibility: bool = True  # ... or whose mirror image they saw free (the completion's planes)
+    second_mirror: bool = True  # with a viewpoint: a second symmetry plane across the line of sight (bowls, cups)
+    second_mirror_visibility: bool = True  # ... which also frees the unseen space (mirror_visibility)
+    # with a table, when fewer than widen_below grasps are found (a bowl's slanted walls, thin
+    # parts): one more pass with widen_orientations times the orientations (between the first
+    # ones), the widen_tips shallow depths too, and widen_seed_factor seeds per requested grasp on
+    # the parts farther than widen_crowd from every grasp found (0: no widening)
+    widen_below: int = 150
+    widen_orientations: int = 2
+    widen_tips: tuple[float, ...] = (0.008, 0.015, 0.022, 0.03, 0.04)
+    widen_seed_factor: float = 0.75
+    widen_crowd: float = 0.02
     voxel: float = 0.0  # with a table: thin the (completed) cloud to one point per cube of this edge (0: off)
     support_skirt: float = 0.01  # ... and skirts this deep under higher outlines (0: none)
     support_walls: float = 0.025  # with a table: walls under outlines at most this high (0: none; completion.support_walls)

@@ -41,12 +41,18 @@ def grasp_regions(poses: np.ndarray, cloud: np.ndarray, n_regions: int, hand: Ha
     P = as_poses(poses)
     region = np.empty(len(P), np.int64)
     R = len(centres)
+    pts32 = pts.astype(np.float32)
+    onehot = np.zeros((len(pts), R), np.float32)
+    onehot[np.arange(len(pts)), lab] = 1.0
     for s in range(0, len(P), 64):
         Q = P[s : s + 64]
-        loc = np.einsum("kji,nkj->kni", Q[:, :3, :3], pts[:, None, :] - Q[None, :, :3, 3])  # (k, N, 3)
-        inside = ((loc[..., 0] >= hand.palm_x) & (loc[..., 0] <= hand.tip_x) & (np.abs(loc[..., 1]) <= hand.half_opening)
-                  & (np.abs(loc[..., 2]) <= hand.hand_height / 2))
-        counts = np.stack([np.bincount(lab[m], minlength=R) for m in inside])
+        R3 = Q[:, :3, :3].astype(np.float32)
+        t = np.einsum("kji,kj->ki", R3, Q[:, :3, 3].astype(np.float32))  # (k, 3) the origins in each hand frame
+        inside = np.ones((len(Q), len(pts)), bool)
+        for i, lim in enumerate((None, hand.half_opening, hand.hand_height / 2)):
+            c = R3[:, :, i] @ pts32.T - t[:, i : i + 1]  # (k, N) coordinate i of the points in each hand frame
+            inside &= ((c >= hand.palm_x) & (c <= hand.tip_x)) if lim is None else (np.abs(c) <= lim)
+        counts = inside.astype(np.float32) @ onehot  # (k, R) points of each region between the fingers
         near = tree.query(Q[:, :3, 3])[1]
         region[s : s + 64] = np.where(counts.sum(1) > 0, counts.argmax(1), near)
     return region, np.arange(R)

@@ -4,6 +4,7 @@ normals, and assembles the poses (see :mod:`grasp.sampler` for the method)."""
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 
 import numpy as np
 
@@ -13,7 +14,13 @@ from grasp.sampler import tabletop
 from grasp.sampler.collision import Hands, Placer, PreparedCloud
 from grasp.sampler.config import STAGES, GraspSamples, SamplerConfig
 from grasp.sampler.evaluate import evaluate
-from grasp.sampler.normals import estimate_normals, family_frames, local_frames, normal_reliability, refine_normals
+from grasp.sampler.normals import (
+    estimate_normals,
+    family_frames,
+    local_frames,
+    normal_reliability,
+    refine_normals,
+)
 from grasp.sampler.ragged import segments
 from grasp.sampler.seeds import SeedSchedule
 from grasp.sampler.table import Table, TableTerms
@@ -144,53 +151,78 @@ def sample_grasps(
     clock.lap("frames")
 
     poses, quality, seed_ids = [], [], []
-    n_found = n_hyp = 0
-    pending = None  # candidates (seed ids, origins, axes, targets) not re-tested yet
-    pass_rate = 1.0  # of re-tested candidates
-    per_seed, n_cand = float(cap), 0  # candidates per seed so far
-    while n_found < n:
-        if pending is None or len(pending[0]) == 0:
-            need = n - n_found
-            batch = int(np.clip(np.ceil(need / max(per_seed * pass_rate, 0.05) * 1.15), 4, cfg.batch_seeds))
-            idx = seeds.next(batch)
-            clock.lap("frames")
-            if len(idx) == 0:
-                break
-            pending = _first_pass(cloud_, frame_normals, tree, idx, cfg, placer, hand, cos_t, sin_t, rng, seeds, clock,
-                                  families, tab, None if vis is None else (vis, vis_grid))
-            n_hyp += len(idx) * n_fam * n_or
-            n_cand += len(pending[0])
-            per_seed = n_cand / seeds.n_tried
+    state = {"found": 0, "hyp": 0}
+
+    def run_stage(cfg, cos_t, sin_t, seeds):  # sample until n are found or the seeds run out
+        n_found, n_hyp = state["found"], state["hyp"]
+        pending = None  # candidates (seed ids, origins, axes, targets) not re-tested yet
+        pass_rate = 1.0  # of re-tested candidates
+        per_seed, n_cand = float(cap), 0  # candidates per seed so far
+        while n_found < n:
+            if pending is None or len(pending[0]) == 0:
+                need = n - n_found
+                batch = int(np.clip(np.ceil(need / max(per_seed * pass_rate, 0.05) * 1.15), 4, cfg.batch_seeds))
+                idx = seeds.next(batch)
+                clock.lap("frames")
+                if len(idx) == 0:
+                    break
+                pending = _first_pass(cloud_, frame_normals, tree, idx, cfg, placer, hand, cos_t, sin_t, rng, seeds, clock,
+                                      families, tab, None if vis is None else (vis, vis_grid))
+                n_hyp += len(idx) * n_fam * len(cos_t)
+                n_cand += len(pending[0])
+                per_seed = n_cand / seeds.n_tried
+                clock.lap("poses")
+                if len(pending[0]) == 0:
+                    continue
+            # re-test only as many candidates as should be needed
+            sid, origin, axes, target, md = pending
+            take = int(min(len(sid), np.ceil((n - n_found) / max(pass_rate, 0.2) * 1.1) + 4))
+            pending = tuple(x[take:] for x in pending)
+            sid, origin, axes, target, md = sid[:take], origin[:take], axes[:take], target[:take], md[:take]
+            if cfg.align_jaws:
+                axes = align_closing(axes, target)
             clock.lap("poses")
-            if len(pending[0]) == 0:
-                continue
-        # re-test only as many candidates as should be needed
-        sid, origin, axes, target, md = pending
-        take = int(min(len(sid), np.ceil((n - n_found) / max(pass_rate, 0.2) * 1.1) + 4))
-        pending = tuple(x[take:] for x in pending)
-        sid, origin, axes, target, md = sid[:take], origin[:take], axes[:take], target[:take], md[:take]
-        if cfg.align_jaws:
-            axes = align_closing(axes, target)
-        clock.lap("poses")
-        owner, ok, depth, yc, q, _, _, ext = evaluate(cloud_.hands(origin, axes, table=tab), placer, cfg, hand, clock,
-                                                      recentre=True, max_depth=md, extents=True)
-        n_hyp += take
-        keep = owner[ok]
-        axes, depth, yc, q = axes[keep], depth[ok], yc[ok], q[ok]
-        pose = np.zeros((len(axes), 4, 4))
-        pose[:, :3, :3] = np.swapaxes(axes, 1, 2)
-        pose[:, :3, 3] = origin[keep] + depth[:, None] * axes[:, 0] + yc[:, None] * axes[:, 1]
-        pose[:, 3, 3] = 1.0
-        if vis is not None:  # hands in the space no camera saw may hit what it hides
-            seen = ~vis.hands_hidden(pose, vis_grid, ext[ok], hand)
-            pose, q, keep = pose[seen], q[seen], keep[seen]
-        pass_rate = max(0.5 * pass_rate + 0.5 * float(len(pose)) / take, 0.05)
-        k = min(len(pose), n - n_found)
-        poses.append(pose[:k])
-        quality.append(q[:k])
-        seed_ids.append(sid[keep][:k])
-        n_found += k
-        clock.lap("poses")
+            owner, ok, depth, yc, q, _, _, ext = evaluate(cloud_.hands(origin, axes, table=tab), placer, cfg, hand, clock,
+                                                          recentre=True, max_depth=md, extents=True)
+            n_hyp += take
+            keep = owner[ok]
+            axes, depth, yc, q = axes[keep], depth[ok], yc[ok], q[ok]
+            pose = np.zeros((len(axes), 4, 4))
+            pose[:, :3, :3] = np.swapaxes(axes, 1, 2)
+            pose[:, :3, 3] = origin[keep] + depth[:, None] * axes[:, 0] + yc[:, None] * axes[:, 1]
+            pose[:, 3, 3] = 1.0
+            if vis is not None:  # hands in the space no camera saw may hit what it hides
+                seen = ~vis.hands_hidden(pose, vis_grid, ext[ok], hand)
+                pose, q, keep = pose[seen], q[seen], keep[seen]
+            pass_rate = max(0.5 * pass_rate + 0.5 * float(len(pose)) / take, 0.05)
+            k = min(len(pose), n - n_found)
+            poses.append(pose[:k])
+            quality.append(q[:k])
+            seed_ids.append(sid[keep][:k])
+            n_found += k
+            clock.lap("poses")
+        state["found"], state["hyp"] = n_found, n_hyp
+
+    run_stage(cfg, cos_t, sin_t, seeds)
+    if tab is not None and state["found"] < min(n, cfg.widen_below) and cfg.widen_seed_factor > 0:
+        # few found (a bowl's slanted walls, thin parts): widen the search once, on the sparse parts
+        # of the object first: the orientations between the first ones, more shallow depths (the
+        # fingertips), a fresh seed budget spread over the parts with the fewest grasps so far
+        half = np.pi / n_or
+        theta2 = np.linspace(0.0, 2 * np.pi, n_or * cfg.widen_orientations, endpoint=False) + half / cfg.widen_orientations
+        wide = replace(cfg, shallow_tips=tuple(sorted(set(cfg.shallow_tips) | set(cfg.widen_tips))))
+        sparse = allowed
+        if poses and sum(len(p) for p in poses):
+            near = cKDTree(np.concatenate(poses)[:, :3, 3]).query(pts, distance_upper_bound=cfg.widen_crowd)[0]
+            sparse = allowed & ~np.isfinite(near)
+            if sparse.sum() < 16:
+                sparse = allowed
+        budget2 = min(int(sparse.sum()), max(16, int(np.ceil(cfg.widen_seed_factor * n))))
+        seeds2 = SeedSchedule(pts, max(16, int(np.ceil(cfg.spread_fraction * n))), budget2, rng, sparse)
+        clock.lap("frames")
+        run_stage(wide, np.cos(theta2)[:, None], np.sin(theta2)[:, None], seeds2)
+        seeds.n_tried += seeds2.n_tried
+    n_found, n_hyp = state["found"], state["hyp"]
 
     timings["total"] = time.perf_counter() - t_start
     if n_found == 0:

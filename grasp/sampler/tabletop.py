@@ -4,8 +4,10 @@ and ``viewpoint``).
 
 1. the table (:class:`~grasp.sampler.table.Table`), oriented towards the object;
 2. with camera centres: the mirror-symmetric completion of the hidden side
-   (:func:`~grasp.sampler.completion.complete_by_symmetry`) and the space the cameras saw
-   (:class:`~grasp.sampler.completion.Visibility`, hands must stay in it);
+   (:func:`~grasp.sampler.completion.complete_by_symmetry`, a second plane with
+   ``config.second_mirror``) and the space the cameras saw
+   (:class:`~grasp.sampler.completion.Visibility`, hands must stay in it, or in the space whose
+   mirror image they saw: ``config.mirror_visibility``);
 3. walls under the outline of low parts (:func:`~grasp.sampler.completion.support_walls`);
 4. the union thinned to one point per ``config.voxel`` cube (observed points first).
 
@@ -79,8 +81,10 @@ def prepare(pts: np.ndarray, normals: np.ndarray | None, table, viewpoint, cfg: 
                     raise CloudError(f"capture must be a finite (M, 3+) array, got shape {seen.shape}")
                 seen = seen[:, :3]
             vis, grid = Visibility(seen, vp, tab.normal, tab.offset, pts), hand_grid(hand)
-        comp = complete_by_symmetry(pts, vp, tab.normal, tab.offset, seed=seed)
+        comp = complete_by_symmetry(pts, vp, tab.normal, tab.offset, seed=seed, second_plane=cfg.second_mirror)
         if len(comp.added):
+            if vis is not None and cfg.mirror_visibility:
+                vis.set_mirror(comp.planes if cfg.second_mirror_visibility else comp.planes[:1])
             normals = np.concatenate([normals, comp.mirror_vectors(normals)])
             pts = np.concatenate([pts, comp.added])
             kind = np.concatenate([kind, np.full(len(comp.added), MIRRORED, np.int8)])

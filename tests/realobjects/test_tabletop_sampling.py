@@ -154,3 +154,42 @@ def test_visibility_hides_what_lies_behind_the_observed_surface():
     q = np.array([[0, 0, 0.06], [0, 0, 0.02], [0.2, 0, 0.02]])
     assert vis.hidden(q).tolist() == [False, True, False]
     assert vis.blocked(q).tolist() == [False, True, False]
+
+
+def test_a_second_symmetry_completes_the_far_side_and_frees_the_space_it_mirrors():
+    import open3d as o3d
+
+    from grasp.sampler.completion import Visibility, complete_by_symmetry
+
+    # a square block (symmetric about x = 0 and y = 0) seen from -x: y = 0 contains the line of sight
+    box = o3d.geometry.TriangleMesh.create_box(0.06, 0.06, 0.04).translate([-0.03, -0.03, 0.0])
+    eye = np.array([-0.4, 0.0, 0.35])
+    seen = _ray_cast(box, eye)
+    seen = seen[seen[:, 2] > 0.003]
+    up = np.array([0, 0, 1.0])
+    two = complete_by_symmetry(seen, eye[None], up, 0.0, second_plane=True)
+    assert len(two.planes) == 2
+    normals = np.array([abs(m) for m, _ in two.planes])
+    assert np.allclose(np.sort(normals[:, :2], axis=0), [[0, 0], [1, 1]], atol=0.05)  # x = 0 and y = 0, in some order
+    assert all(abs(rho) < 0.004 for _, rho in two.planes)
+    assert two.added[:, 0].max() > 0.025  # the far face x = +0.03 is completed
+    assert len(two.mirror_vectors(np.tile(up, (len(seen), 1)))) == len(two.added)
+    vis = Visibility(seen, eye[None], up, 0.0)
+    q = np.array([[0.036, 0.0, 0.02], [0.07, 0.0, 0.005]])  # beside the hidden far face; far beyond it
+    assert vis.hidden(q).tolist() == [True, True]
+    vis.set_mirror([(np.array([0, 1.0, 0]), 0.0)])  # the plane along the line of sight: hidden onto hidden
+    assert vis.hidden(q).tolist() == [True, True]
+    vis.set_mirror([(np.array([0, 1.0, 0]), 0.0), (np.array([1.0, 0, 0]), 0.0)])
+    assert vis.hidden(q).tolist() == [False, True]  # mirrored onto the seen near side; beyond the footprint
+
+
+def test_few_grasps_widen_the_search_and_keep_it_clear_of_the_table(knife_capture, knife_checker):
+    from grasp.candidates import tabletop_candidates, tabletop_config
+
+    cap = knife_capture
+    strict = tabletop_candidates(cap.cloud, viewpoint=cap.cameras, seed=0, config=tabletop_config(widen_seed_factor=0))
+    wide = tabletop_candidates(cap.cloud, viewpoint=cap.cameras, seed=0, config=tabletop_config(widen_below=600))
+    assert len(wide.sampled.poses) > len(strict.sampled.poses)
+    assert wide.sampled.n_seeds > strict.sampled.n_seeds
+    res = knife_checker.check(wide.sampled.poses, cap.object_pose)
+    assert res.table_free.all() and res.good.mean() >= 0.9
