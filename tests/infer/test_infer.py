@@ -64,6 +64,39 @@ def test_infer_end_to_end(trained, tmp_path):
     assert doc["graph"]["nodes"] == 155 and set(doc["timings_s"]) >= {"load", "segmentation", "sampling", "scoring"}
 
 
+def single_view(path: Path, synset="mug.n.04", seed=3) -> tuple[Path, np.ndarray]:
+    """One camera's capture of an object on a table (the table's returns kept); returns the file and the camera."""
+    from grasp.objects.views import cast_on_table
+
+    mesh = make_instance(synset, seed).mesh
+    verts = np.asarray(mesh.vertices).copy()
+    verts[:, 2] -= verts[:, 2].min()
+    pts, _, eyes = cast_on_table(verts, np.asarray(mesh.triangles), np.asarray(mesh.triangle_normals),
+                                   np.random.default_rng(seed))
+    near = np.linalg.norm(pts[:, :2] - verts[:, :2].mean(0), axis=1) < 0.3
+    np.save(path, pts[near])
+    return path, eyes[0]
+
+
+def test_infer_with_the_camera_centre(trained, tmp_path):
+    cloud, eye = single_view(tmp_path / "view.npy")
+    runs = {}
+    for name, extra in (("camera", ["--camera", *eye]), ("none", [])):
+        out = tmp_path / name
+        r = tog("infer", cloud, "--task", "pour", "--object", "mug", "--checkpoint", trained, "-o", out, "--quiet",
+                "-n", "120", "--keep", "20", "--no-render", *extra)
+        assert r.returncode == 0, r.stderr[-2000:]
+        runs[name] = np.load(out / "grasps.npy")
+    pts = np.load(cloud)
+    obj = pts[pts[:, 2] > 0.005]
+    for poses in runs.values():
+        assert len(poses) == 20
+        d = np.linalg.norm(obj[None, :, :] - poses[:, None, :3, 3], axis=-1).min(axis=1)
+        assert d.max() < 0.08
+    # the camera completes the hidden side and bounds the hands: other candidates than without it
+    assert runs["camera"].shape != runs["none"].shape or not np.allclose(runs["camera"], runs["none"])
+
+
 def test_bad_input_is_one_clear_line(trained, tmp_path):
     empty = tmp_path / "empty.npy"
     np.save(empty, np.zeros((0, 3)))
@@ -82,6 +115,8 @@ def test_bad_input_is_one_clear_line(trained, tmp_path):
         ([mm, "--task", "pour", "--object", "mug"], "millimetres"),
         ([ok, "--task", "teleport", "--object", "mug"], "unknown task"),
         ([ok, "--task", "pour", "--object", "corkscrew"], "kg add-class corkscrew"),
+        ([ok, "--task", "pour", "--object", "mug", "--camera", "0", "nan", "0.5"], "three finite numbers"),
+        ([ok, "--task", "pour", "--object", "mug", "--camera", "0", "0", "0.5", "--no-table"], "needs the table"),
     ]
     for args, expected in cases:
         r = tog("infer", *args, "--checkpoint", trained, "-o", tmp_path / "o", "--quiet", "--no-render")
