@@ -144,10 +144,13 @@ class PreparedCloud:
         self.half_h = hand.hand_height / 2.0
         self.corridor2 = cfg.corridor**2
         self.x_reach, self.y_reach = reach  # no placement can involve points beyond these
+        # ... nor, whatever the orientation about the height axis, points farther than this (squared)
+        self.reach2 = min(self.corridor2, self.x_reach**2 + self.y_reach**2 + self.slab_half**2)
 
-    def slab_pairs(self, origin: np.ndarray, height: np.ndarray, U: np.ndarray, V: np.ndarray):
+    def slab_pairs(self, origin: np.ndarray, height: np.ndarray, U: np.ndarray, V: np.ndarray, reach: bool = False):
         """Points within the grown finger height of each frame and within the corridor of its
-        ``origin`` ``(G, 3)``; ``height, U, V`` ``(G, 3)`` are the frames' axes. Returns ``(group
+        ``origin`` ``(G, 3)`` (with ``reach``: within the reach of any hand about the frame's height
+        axis, a smaller ball); ``height, U, V`` ``(G, 3)`` are the frames' axes. Returns ``(group
         ids (M,), point ids (M,), u (M,), v (M,), z (M,))``, float32 coordinates, group-major."""
         P, o32 = self.pts32, origin.astype(np.float32)
         z = project(height.astype(np.float32), self.pts32T)
@@ -155,7 +158,7 @@ class PreparedCloud:
         g, p = np.nonzero(np.abs(z) <= _F(self.slab_half))
         d = P[p] - o32[g]
         z = z[g, p]
-        keep = np.einsum("mi,mi->m", d, d) <= _F(self.corridor2)
+        keep = np.einsum("mi,mi->m", d, d) <= _F(self.reach2 if reach else self.corridor2)
         if not keep.all():
             g, p, d, z = g[keep], p[keep], d[keep], z[keep]
         u = np.einsum("mi,mi->m", d, U.astype(np.float32)[g])

@@ -70,7 +70,7 @@ class SamplerConfig:
     # parts): one more pass with widen_orientations times the orientations (between the first
     # ones), the widen_tips shallow depths too, and widen_seed_factor seeds per requested grasp on
     # the parts farther than widen_crowd from every grasp found (0: no widening)
-    widen_below: int = 150
+    widen_below: int = 100
     widen_orientations: int = 2
     widen_tips: tuple[float, ...] = (0.008, 0.015, 0.022, 0.03, 0.04)
     widen_seed_factor: float = 0.75

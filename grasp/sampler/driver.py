@@ -259,7 +259,7 @@ def _first_pass(cloud: PreparedCloud, frame_normals, tree, idx, cfg, placer, han
         U, V, Hx = (np.concatenate([W.reshape(S, F0, 3), T], axis=1).reshape(-1, 3) for W, T in ((U, tu), (V, tv), (Hx, th)))
     P = np.repeat(pts[idx], F, axis=0)  # (G, 3), G = S * F, group g = seed * F + family
     clock.lap("frames")
-    g, p, du, dv, z = cloud.slab_pairs(P, Hx, U, V)
+    g, p, du, dv, z = cloud.slab_pairs(P, Hx, U, V, reach=table is not None)
     G, M = len(P), len(g)
     counts_g = np.bincount(g, minlength=G)
     starts_g, _ = segments(counts_g)
