@@ -9,7 +9,8 @@ round the regions.
 2. each grasp belongs to the region most of the cloud points between its fingers lie in;
 3. rounds: each round takes, from every region that still has candidates (in the centres'
    order), the grasp farthest from those already taken (position, and approach direction scaled
-   by ``approach_scale`` metres), until ``k`` are taken.
+   by ``approach_scale`` metres), until ``k`` are taken; isolated grasps (no other nearby) only
+   when the region has nothing else.
 
     keep = select_covering(poses, cloud, 50, seed=0)      # (50,) int indices into poses
 """
@@ -59,10 +60,14 @@ def grasp_regions(poses: np.ndarray, cloud: np.ndarray, n_regions: int, hand: Ha
 
 
 def select_covering(poses: np.ndarray, cloud: np.ndarray, k: int, seed: int | None = None, n_regions: int | None = None,
-                    hand: HandGeometry = DEFAULT_HAND, approach_scale: float = 0.05) -> np.ndarray:
+                    hand: HandGeometry = DEFAULT_HAND, approach_scale: float = 0.05, min_neighbours: int = 1,
+                    neighbour_radius: float = 0.012) -> np.ndarray:
     """Indices ``(min(k, K),) int`` of grasps ``poses`` ``(K, 4, 4)`` that cover ``cloud``
     ``(N, 3+)`` (the object they were sampled on): see the module. ``n_regions`` defaults to
-    ``ceil(k / 2)``. Deterministic for ``seed``."""
+    ``ceil(k / 2)``. A grasp with fewer than ``min_neighbours`` others within ``neighbour_radius``
+    (position and scaled approach, as the spread) is taken only when its region has no other left:
+    farthest-first picks isolated grasps, and an isolated grasp is more often a fluke of the
+    cloud (on the development set: good 17-60 % against about 90 %). Deterministic for ``seed``."""
     if k < 0:
         raise ValueError(f"k must be non-negative, got {k}")
     P = as_poses(poses) if len(np.asarray(poses)) else np.zeros((0, 4, 4))
@@ -72,6 +77,11 @@ def select_covering(poses: np.ndarray, cloud: np.ndarray, k: int, seed: int | No
     n_regions = int(np.ceil(k / 2)) if n_regions is None else int(n_regions)
     region, order = grasp_regions(P, cloud, max(1, n_regions), hand, seed=0 if seed is None else seed)
     feat = np.concatenate([P[:, :3, 3], approach_scale * P[:, :3, 0]], 1)
+    supported = np.ones(len(P), bool)
+    if min_neighbours > 0:
+        from scipy.spatial import cKDTree
+
+        supported = cKDTree(feat).query_ball_point(feat, neighbour_radius, return_length=True) - 1 >= min_neighbours
     dist = np.full(len(P), np.inf)
     taken = np.zeros(len(P), bool)
     out: list[int] = []
@@ -82,6 +92,8 @@ def select_covering(poses: np.ndarray, cloud: np.ndarray, k: int, seed: int | No
             free = m[~taken[m]]
             if not len(free):
                 continue
+            if supported[free].any():
+                free = free[supported[free]]
             j = int(free[np.argmax(dist[free])])  # ties: the first (lowest index)
             out.append(j)
             taken[j] = True

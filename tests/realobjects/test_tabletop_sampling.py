@@ -193,3 +193,20 @@ def test_few_grasps_widen_the_search_and_keep_it_clear_of_the_table(knife_captur
     assert wide.sampled.n_seeds > strict.sampled.n_seeds
     res = knife_checker.check(wide.sampled.poses, cap.object_pose)
     assert res.table_free.all() and res.good.mean() >= 0.9
+
+
+def test_covering_selection_takes_an_isolated_grasp_only_when_its_region_has_nothing_else():
+    from grasp.geometry import pose_from_axes
+    from grasp.sampler.coverage import select_covering
+
+    rng = np.random.default_rng(1)
+    cloud = np.concatenate([rng.normal(size=(500, 3)) * 0.01, rng.normal(size=(500, 3)) * 0.01 + [0.2, 0, 0]])
+    pos = np.concatenate([rng.normal(size=(20, 3)) * 0.002,  # a cluster of near-identical grasps
+                          [[0.03, 0.0, 0.0]],  # an isolated one beside it, the farthest from the cluster
+                          [[0.2, 0.0, 0.0]]])  # alone in the other region
+    poses = pose_from_axes(pos, np.tile([0, 0, -1.0], (len(pos), 1)), np.tile([1.0, 0, 0], (len(pos), 1)))
+    keep = select_covering(poses, cloud, 3, seed=0, n_regions=2)
+    assert 21 in keep and 20 not in keep  # the other region's only grasp; not the outlier beside the cluster
+    everything = select_covering(poses, cloud, 22, seed=0, n_regions=2)
+    assert sorted(everything) == list(range(22))
+    assert 20 in select_covering(poses, cloud, 3, seed=0, n_regions=2, min_neighbours=0)
