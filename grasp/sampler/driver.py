@@ -294,13 +294,19 @@ def _first_pass(cloud: PreparedCloud, frame_normals, tree, idx, cfg, placer, han
         o_h, g_h = np.divmod(hh, G)
         cnt = counts_g[g_h]
         starts, hid = segments(cnt)
-        o_el = np.repeat(o_h, cnt)
         m_el = np.repeat(starts_g[g_h] - starts, cnt) + np.arange(len(hid))
-        X = -cf[o_el] * du[m_el] - sf[o_el] * dv[m_el]
-        Y = -cf[o_el] * dv[m_el] + sf[o_el] * du[m_el]
+        dum, dvm = du[m_el], dv[m_el]
+        # hands come orientation by orientation: one block of elements per orientation
+        bounds = np.concatenate([starts, [len(hid)]])[np.searchsorted(o_h, np.arange(O + 1))]
+        X, Y = np.empty_like(dum), np.empty_like(dum)
+        for o in range(O):
+            b0, b1 = bounds[o], bounds[o + 1]
+            X[b0:b1] = -cf[o] * dum[b0:b1] - sf[o] * dvm[b0:b1]
+            Y[b0:b1] = -cf[o] * dvm[b0:b1] + sf[o] * dum[b0:b1]
+        dum = dvm = None
 
         def split(el):
-            return o_el[el], m_el[el]
+            return np.searchsorted(bounds, el, side="right") - 1, m_el[el]
 
     def gather(el):  # normals of the few elements that need them, in the hand frame
         o, mm = split(el)
