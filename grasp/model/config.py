@@ -66,6 +66,8 @@ class GCNGraspConfig:
     pose_features: bool = False  # join the geometry probe's 14 pose features (grasp.model.probe.object_features),
     #   through a small MLP, to the shape embedding before the task and class are fused (they ride as extra
     #   input channels after the encoder's: points (B, N, 3 + in_features + 14))
+    node_embed: int = 0  # fusion film: width of a learned embedding per graph node (zero at start) joined to the
+    #   GCN output and text embedding of the task and class (SGN's free task embeddings); 0 = none
     transfer: str = "none"  # "graph": task / class nodes unseen in training borrow the node outputs of the seen
     #   ones whose graph neighbours they share (grasp.model.transfer; fusion nodes / film only) | "none"
     transfer_tau: float = 0.05  # softmax temperature over the Jaccard similarities of the transfer
@@ -98,12 +100,13 @@ class GCNGraspConfig:
         points and the 7 gripper points in the object's principal-axis frame), a PointNet with one
         max-pool per kind of point, mild augmentation (the jaw-swap symmetry, small jitter, <= 20 %
         dropout), and FiLM: the GCN's task and class node embeddings (with their own text
-        embeddings) scale and shift the shape features; tasks and classes unseen in training borrow
-        the node outputs of the seen ones whose graph neighbours they share (``transfer="graph"``)."""
+        embeddings and a learned embedding per node) scale and shift the shape features; tasks and
+        classes unseen in training borrow the node outputs of the seen ones whose graph neighbours
+        they share (``transfer="graph"``)."""
         enc = EncoderConfig(num_points=256, kind="pointnet", frame="gripper", local_points=128, in_features=2,
                             mlp=(64, 128, 256), fc=(256,), context="principal")
         return GCNGraspConfig(encoder=enc, gcn_hidden=128, gcn_layers=2, fusion="film", augment="mild", lr=1e-3,
-                              transfer="graph")
+                              node_embed=64, transfer="graph")
 
     @staticmethod
     def tiny() -> "GCNGraspConfig":

@@ -70,7 +70,10 @@ class GCNGrasp(GraspModel):
         elif cfg.fusion == "film":
             K = cfg.gcn_hidden
             self.gcn = NodeGCN(a, D, K, cfg.gcn_layers)
-            self.semantic = nn.Sequential(nn.Linear(2 * (K + D), K), nn.ReLU(inplace=True), nn.Linear(K, 2 * K))
+            E = cfg.node_embed
+            if E:  # learned per node, zero at start: nodes never trained on keep 0 (or borrow, transfer="graph")
+                self.node_embed = nn.Parameter(torch.zeros(adjacency.num_nodes, E))  # (V, E)
+            self.semantic = nn.Sequential(nn.Linear(2 * (K + D + E), K), nn.ReLU(inplace=True), nn.Linear(K, 2 * K))
             self.shape_in = nn.Sequential(nn.Linear(D, K), nn.ReLU(inplace=True))
             self.evaluator = evaluator(K, K, cfg.evaluator_layers)
         else:
@@ -78,6 +81,8 @@ class GCNGrasp(GraspModel):
         self._pose_mlp(D)
         if cfg.transfer not in ("none", "graph"):
             raise ConfigError(f"transfer must be 'none' or 'graph', not {cfg.transfer!r}")
+        if cfg.node_embed and cfg.fusion != "film":
+            raise ConfigError("node_embed needs fusion 'film'")
         if cfg.transfer == "graph" and cfg.fusion == "graph":
             raise ConfigError("transfer='graph' needs fusion 'nodes' or 'film' (node outputs shared by the batch)")
         self.register_buffer("node_sim", neighbourhood_similarity(a), persistent=False)  # (V, V) Jaccard
@@ -96,6 +101,8 @@ class GCNGrasp(GraspModel):
 
     def get_extra_state(self):
         state = super().get_extra_state()
+        if self.cfg.node_embed:  # the rows of node_embed, by name (a changed graph maps them, see grasp.infer)
+            state["names"] = list(self.node_names)
         if not bool(self.seen.all()):
             state["seen"] = [n for n, k in zip(self.node_names, self.seen.tolist()) if k]
         return state
@@ -121,7 +128,8 @@ class GCNGrasp(GraspModel):
         """g: (B, D) shape embedding -> grasp node input; -> (B,) logits."""
         if self.cfg.fusion == "film":  # task and class modulate the shape features (Perez et al. 2018)
             x = self.nodes()  # (V, D)
-            h = self.transferred(torch.cat([self.gcn(x), x], dim=-1))  # (V, K + D): graph neighbourhood + own text
+            h = [self.gcn(x), x] + ([self.node_embed] if self.cfg.node_embed else [])
+            h = self.transferred(torch.cat(h, dim=-1))  # (V, K + D [+ E]): graph neighbourhood, own text [, learned]
             gamma, beta = self.semantic(torch.cat([h[task_idx], h[class_idx]], dim=-1)).chunk(2, dim=-1)  # (B, K) x2
             return self.evaluator(torch.relu(self.shape_in(g) * (1 + gamma) + beta)).squeeze(-1)
         if self.cfg.fusion == "nodes":

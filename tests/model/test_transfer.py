@@ -71,6 +71,62 @@ def test_an_unseen_task_is_judged_as_its_graph_twin(adj, emb):
 
 def test_transfer_needs_shared_node_outputs(adj, emb):
     with pytest.raises(ConfigError, match="transfer"):
-        build_model("gcngrasp", CFG.with_(fusion="graph"), adj, emb)
+        build_model("gcngrasp", CFG.with_(fusion="graph", node_embed=0), adj, emb)
     with pytest.raises(ConfigError, match="transfer"):
         build_model("gcngrasp", CFG.with_(transfer="nearest"), adj, emb)
+
+
+def test_learned_node_rows_train_only_where_used_and_are_borrowed(adj, emb):
+    cfg = CFG.with_(node_embed=8)
+    torch.manual_seed(0)
+    model = build_model("gcngrasp", cfg, adj, emb)
+    assert float(model.node_embed.detach().abs().sum()) == 0.0  # zero at start
+    model.observe(n for n in adj.names if n != "drink")
+    _, _, pts = _inputs()
+    t, c = model.node_indices(["pour", "cut", "pour", "scoop"], "mug.n.04")
+    opt = torch.optim.Adam(model.parameters(), lr=1e-2)
+    for _ in range(3):
+        opt.zero_grad()
+        model.loss(model(pts, t, c), torch.tensor([1, 0, 1, 0])).backward()
+        opt.step()
+    moved = {adj.names[i] for i in torch.nonzero(model.node_embed.detach().abs().sum(1)).flatten().tolist()}
+    assert moved == {"pour", "cut", "scoop", "mug.n.04"}  # the rows the batches used, nothing else
+    model.eval()
+    t_pour, c1 = model.node_indices("pour", "mug.n.04")
+    t_drink, _ = model.node_indices("drink", "mug.n.04")
+    torch.testing.assert_close(model(pts, t_drink.expand(4), c1.expand(4)), model(pts, t_pour.expand(4), c1.expand(4)),
+                               rtol=1e-5, atol=1e-5)  # drink (unseen) borrows pour's learned row too
+    with pytest.raises(ConfigError, match="node_embed"):
+        build_model("gcngrasp", cfg.with_(fusion="nodes", transfer="none"), adj, emb)
+
+
+def test_a_changed_graph_keeps_the_learned_rows_by_name(tmp_path):
+    """A run of the fast preset scored on a graph with an added class: every learned row and the
+    seen nodes follow their names; the new class starts at zero and borrows (it was never seen)."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from grasp.experiments.config import RunConfig
+    from grasp.experiments.train import run
+    from grasp.infer import load_model
+    from tests.data.conftest import write_miniature
+
+    mini = write_miniature(tmp_path / "release")
+    out = tmp_path / "run"
+    run(RunConfig(model="gcngrasp", preset="fast", split="instance", epochs=1, batch_size=8, train_samples=16,
+                  patience=None, data=str(mini)), out, progress=False)
+    my = tmp_path / "my.ttl"
+    root = Path(__file__).resolve().parents[2]
+    for args in (["kg", "init"], ["kg", "add-class", "beaker.n.02"]):
+        r = subprocess.run([sys.executable, "-m", "cli.main", "--kg", str(my), *args], cwd=root, capture_output=True,
+                           text=True)
+        assert r.returncode == 0, r.stderr
+    model, _, adj, _ = load_model(out)
+    changed, _, adj2, _ = load_model(out, str(my))
+    assert adj2.num_nodes == adj.num_nodes + 1 and float(model.node_embed.detach().abs().sum()) > 0
+    pos = {n: i for i, n in enumerate(adj2.names)}
+    for i, n in enumerate(adj.names):
+        assert torch.equal(changed.node_embed[pos[n]], model.node_embed[i]), n
+        assert bool(changed.seen[pos[n]]) == bool(model.seen[i]), n
+    assert float(changed.node_embed[pos["beaker.n.02"]].abs().sum()) == 0.0 and not bool(changed.seen[pos["beaker.n.02"]])
