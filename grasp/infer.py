@@ -45,9 +45,21 @@ class Inference:
 
 
 def default_run_dir() -> Path:
+    """``<cache>/models/gcngrasp-default-<key>``; the key names the default run's configuration and
+    its model preset, so a release that changes the model trains a new default instead of loading
+    a checkpoint that no longer fits."""
+    import hashlib
+    import json
+    from dataclasses import asdict
+
+    from grasp.experiments.config import RunConfig
+    from grasp.model.config import preset
     from kg.files import cache_dir
 
-    return cache_dir("models", "gcngrasp-default")
+    cfg = RunConfig()
+    key = hashlib.sha256(json.dumps([cfg.to_json(), asdict(preset(cfg.preset))], sort_keys=True,
+                                    default=str).encode()).hexdigest()[:12]
+    return cache_dir("models", f"gcngrasp-default-{key}")
 
 
 def ensure_default_model(progress: bool = True) -> Path:
