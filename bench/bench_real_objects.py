@@ -84,14 +84,15 @@ def summarise(rows):
     }
 
 
-def infer_timing(captures, preset):
+def infer_timing(captures, run_dir=None):
     """`tog infer` on captures (array input): seconds per stage, medians; model loading apart."""
     from grasp.infer import infer
 
     rows = []
     for name, obj, pose in captures:
         cap = tabletop_capture(obj, seed=pose)
-        res = infer(cap.cloud, "handover", CLASSES.get(name, "cup.n.01"), viewpoint=cap.cameras, seed=pose, progress=False)
+        res = infer(cap.cloud, "handover", CLASSES.get(name, "cup.n.01"), viewpoint=cap.cameras, seed=pose, progress=False,
+                    run_dir=run_dir)
         rows.append(res.timings)
     med = {k: statistics.median(r[k] for r in rows) for k in rows[0]}
     med["end_to_end_without_model"] = statistics.median(sum(v for k, v in r.items() if k != "model") for r in rows)
@@ -109,6 +110,7 @@ def main() -> None:
     ap.add_argument("--baseline", action="store_true", help="the former pipeline: object alone, farthest point selection")
     ap.add_argument("--no-viewpoint", action="store_true", help="table-aware, but without the camera centre")
     ap.add_argument("--infer", type=int, default=0, help="also time `tog infer` on this many captures (cpu preset)")
+    ap.add_argument("--checkpoint", default=None, help="run folder of the model --infer uses (default: the default model)")
     ap.add_argument("-o", "--out", default=None)
     args = ap.parse_args()
     changes = {k: tuple(v) if isinstance(v, list) else v for k, v in json.loads(args.config).items()}
@@ -145,11 +147,14 @@ def main() -> None:
         t_load = time.perf_counter()
         from grasp.infer import ensure_default_model, load_model
 
-        load_model(ensure_default_model(progress=False))
+        run_dir = args.checkpoint or ensure_default_model(progress=False)
+        model = load_model(run_dir)
         doc["model_load_s"] = time.perf_counter() - t_load
-        doc["infer_s"] = infer_timing(picks, "cpu")
+        doc["model"] = {"run": str(run_dir), "preset": model[1].preset}
+        doc["infer_s"] = infer_timing(picks, run_dir)
         print(f"tog infer (cpu preset), {len(picks)} captures, medians: "
-              + ", ".join(f"{k} {v:.2f} s" for k, v in doc["infer_s"].items()) + f"; model loading {doc['model_load_s']:.2f} s")
+              + ", ".join(f"{k} {v:.2f} s" for k, v in doc["infer_s"].items()) + f"; model loading {doc['model_load_s']:.2f} s "
+              f"({doc['model']['preset']} preset, {doc['model']['run']})")
         if args.out:
             with open(args.out, "w") as fh:
                 json.dump(doc, fh, indent=1)

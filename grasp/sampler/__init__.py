@@ -49,7 +49,8 @@ never seen), and, with the camera known, hands stay in the space it saw or whose
 saw (:mod:`~grasp.sampler.completion`). When the strict pass finds fewer than
 ``SamplerConfig.widen_below`` grasps, the search widens once: orientations between the first
 ones, fingertip depths, fresh seeds on the parts with the fewest grasps (never a hand the
-checks reject). :func:`~grasp.sampler.coverage.select_covering` keeps a few
+checks reject), and, if that still finds almost nothing, once more without the mirrored points
+(a wrong symmetry plane's phantom points can block every hand). :func:`~grasp.sampler.coverage.select_covering` keeps a few
 grasps that cover the object's regions. Without ``table`` nothing of this runs and the results
 are those of the sampler without it.
 

@@ -153,7 +153,8 @@ def sample_grasps(
     poses, quality, seed_ids = [], [], []
     state = {"found": 0, "hyp": 0}
 
-    def run_stage(cfg, cos_t, sin_t, seeds):  # sample until n are found or the seeds run out
+    def run_stage(cfg, cos_t, sin_t, seeds, where=None):  # sample until n are found or the seeds run out
+        cloud_s, frame_s, tree_s, index = where or (cloud_, frame_normals, tree, None)
         n_found, n_hyp = state["found"], state["hyp"]
         pending = None  # candidates (seed ids, origins, axes, targets) not re-tested yet
         pass_rate = 1.0  # of re-tested candidates
@@ -166,7 +167,7 @@ def sample_grasps(
                 clock.lap("frames")
                 if len(idx) == 0:
                     break
-                pending = _first_pass(cloud_, frame_normals, tree, idx, cfg, placer, hand, cos_t, sin_t, rng, seeds, clock,
+                pending = _first_pass(cloud_s, frame_s, tree_s, idx, cfg, placer, hand, cos_t, sin_t, rng, seeds, clock,
                                       families, tab, None if vis is None else (vis, vis_grid))
                 n_hyp += len(idx) * n_fam * len(cos_t)
                 n_cand += len(pending[0])
@@ -182,7 +183,7 @@ def sample_grasps(
             if cfg.align_jaws:
                 axes = align_closing(axes, target)
             clock.lap("poses")
-            owner, ok, depth, yc, q, _, _, ext = evaluate(cloud_.hands(origin, axes, table=tab), placer, cfg, hand, clock,
+            owner, ok, depth, yc, q, _, _, ext = evaluate(cloud_s.hands(origin, axes, table=tab), placer, cfg, hand, clock,
                                                           recentre=True, max_depth=md, extents=True)
             n_hyp += take
             keep = owner[ok]
@@ -198,7 +199,7 @@ def sample_grasps(
             k = min(len(pose), n - n_found)
             poses.append(pose[:k])
             quality.append(q[:k])
-            seed_ids.append(sid[keep][:k])
+            seed_ids.append(sid[keep][:k] if index is None else index[sid[keep][:k]])
             n_found += k
             clock.lap("poses")
         state["found"], state["hyp"] = n_found, n_hyp
@@ -222,6 +223,19 @@ def sample_grasps(
         clock.lap("frames")
         run_stage(wide, np.cos(theta2)[:, None], np.sin(theta2)[:, None], seeds2)
         seeds.n_tried += seeds2.n_tried
+        mirrored = top.kind == tabletop.MIRRORED
+        if state["found"] < cfg.widen_below // 4 and mirrored.any():
+            # still almost nothing: the symmetry may be wrong (its phantom points block the hands);
+            # once more on what was seen (and the walls), in the space the cameras saw free
+            real = np.flatnonzero(~mirrored)
+            pts3, nrm3, frm3 = pts[real], normals[real], frame_normals[real]
+            cloud3 = PreparedCloud(pts3, nrm3, trusted[real], hand, cfg, reach)
+            if vis is not None:
+                vis.set_mirror([])
+            seeds3 = SeedSchedule(pts3, max(16, int(np.ceil(cfg.spread_fraction * n))), budget2, rng, allowed[real])
+            clock.lap("frames")
+            run_stage(wide, np.cos(theta2)[:, None], np.sin(theta2)[:, None], seeds3, (cloud3, frm3, cKDTree(pts3), real))
+            seeds.n_tried += seeds3.n_tried
     n_found, n_hyp = state["found"], state["hyp"]
 
     timings["total"] = time.perf_counter() - t_start

@@ -210,3 +210,15 @@ def test_covering_selection_takes_an_isolated_grasp_only_when_its_region_has_not
     everything = select_covering(poses, cloud, 22, seed=0, n_regions=2)
     assert sorted(everything) == list(range(22))
     assert 20 in select_covering(poses, cloud, 3, seed=0, n_regions=2, min_neighbours=0)
+
+
+def test_when_the_symmetry_blocks_every_hand_the_search_goes_on_without_it(knife, knife_checker):
+    from grasp.candidates import tabletop_candidates, tabletop_config
+    from grasp.realobjects.capture import tabletop_capture
+
+    cap = tabletop_capture(knife, seed=9)  # a pose whose best mirror plane is wrong: its points block the handle
+    strict = tabletop_candidates(cap.cloud, viewpoint=cap.cameras, seed=9, config=tabletop_config(widen_seed_factor=0))
+    c = tabletop_candidates(cap.cloud, viewpoint=cap.cameras, seed=9)
+    assert len(strict.kept) < 25 <= len(c.kept)
+    res = knife_checker.check(c.sampled.poses, cap.object_pose)
+    assert res.table_free.all() and res.good.mean() >= 0.9
