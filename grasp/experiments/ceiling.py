@@ -88,10 +88,14 @@ def rule_rows(test: list[Sample], held: dict, intent_of: dict[str, str], synsets
 
 def ceilings(data: TaskGraspData, split: str = "task", sources=INTENT_SOURCES, n_boot: int = 0) -> list[dict]:
     """Per fold of ``split``: for each intent source, both AUCs of the rule and the share of test
-    tasks given their true intent. Sources other than ``truth`` apply to the task split only."""
+    tasks given their true intent; then a row ``fold="pooled"`` over the folds' groups, as the study
+    tables pool them (:func:`~grasp.experiments.discrimination.pooled`). Sources other than
+    ``truth`` apply to the task split only."""
+    from grasp.experiments.discrimination import pooled
+
     held = held_parts(data)
     sims = {s: similarities(data, s) for s in sources if s != "truth" and split == "task"}
-    out = []
+    out, runs = [], {}
     for f, fold in enumerate(splits.read_splits(data, split, stage1_negatives=False)):
         test = fold["test"]
         test_tasks = sorted({s.task for s in test})
@@ -101,11 +105,19 @@ def ceilings(data: TaskGraspData, split: str = "task", sources=INTENT_SOURCES, n
             if source != "truth" and split != "task":
                 continue
             it = intents(test_tasks, known, source, sims.get(source))
-            d = discrimination(rule_rows(test, held, it, data.synsets), n_boot=n_boot)
+            rows = rule_rows(test, held, it, data.synsets)
+            runs.setdefault(source, []).append(rows)
+            d = discrimination(rows, n_boot=n_boot)
             row[source] = {"within_task": d["within_task"]["auc"], "same_grasp": d["same_grasp"]["auc"],
                            "intent_right": sum(it[t] == rules.intent(t) for t in test_tasks) / len(test_tasks)}
         out.append(row)
-    return out
+    total = {}
+    for source, rr in runs.items():
+        d = pooled(rr, n_boot=n_boot)
+        right = [r[source]["intent_right"] for r in out]
+        total[source] = {"within_task": d["within_task"]["auc"], "same_grasp": d["same_grasp"]["auc"],
+                         "intent_right": sum(right) / len(right)}
+    return out + [{"fold": "pooled", **total}]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -126,8 +138,9 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     sources = [s for s in INTENT_SOURCES if s in rows[0]]
     print("fold  " + "  ".join(f"{s + ': within / same-grasp (intent right)':<40}" for s in sources))
-    for r in rows + [{"fold": "mean", **{s: {k: sum(x[s][k] for x in rows) / len(rows) for k in rows[0][s]}
-                                         for s in sources}}]:
+    folds = [r for r in rows if r["fold"] != "pooled"]
+    mean = {"fold": "mean", **{s: {k: sum(x[s][k] for x in folds) / len(folds) for k in folds[0][s]} for s in sources}}
+    for r in folds + [mean, rows[-1]]:
         print(f"{r['fold']!s:<5} " + "  ".join(
             f"{r[s]['within_task']:.3f} / {r[s]['same_grasp']:.3f} ({r[s]['intent_right']:.0%})".ljust(40)
             for s in sources))

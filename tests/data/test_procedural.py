@@ -118,7 +118,7 @@ def test_ceilings_of_the_part_rule(tiny, tmp_path, capsys):
 
     d = taskgrasp.load(tiny)
     rows = ceiling.ceilings(d, "task")
-    assert len(rows) == 4
+    assert len(rows) == 5 and rows.pop()["fold"] == "pooled"
     sim = ceiling.similarities(d, "graph")
     for fold, r in zip(splits.read_splits(d, "task", stage1_negatives=False), rows):
         assert r["truth"]["intent_right"] == 1.0
