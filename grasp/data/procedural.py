@@ -194,6 +194,8 @@ def build_object(plan: Planned, out: Path, candidates: int, views: str = "fused"
         poses = found.poses if len(found.poses) > len(poses) else poses
         if len(poses) >= N_ANNOTATED:
             break
+    if len(poses) == 0 and views == "tabletop":  # e.g. a book lying flat: wider than the hand, too flat to pinch
+        return _skip(out, name, synset, "the table-aware sampler found no grasp in the robot's view")
     if len(poses) == 0:
         from kg.errors import TogError
 
@@ -255,6 +257,22 @@ def build_object(plan: Planned, out: Path, candidates: int, views: str = "fused"
     return record
 
 
+SKIPPED = "skipped.json"  # synthetic/<name>/: an object left out of a tabletop dataset, and why
+
+
+def _skip(out: Path, name: str, synset: str, reason: str) -> dict:
+    """Record that ``name`` is left out (written atomically, so a resumed build does not retry it)."""
+    record = {"name": name, "synset": synset, "skipped": reason}
+    tmp = out / "synthetic" / f".{name}.tmp"
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.mkdir(parents=True)
+    (tmp / SKIPPED).write_text(json.dumps(record), encoding="utf-8")
+    final = out / "synthetic" / name
+    shutil.rmtree(final, ignore_errors=True)
+    os.replace(tmp, final)
+    return record
+
+
 def _build(args) -> dict:
     plan, out, candidates, views = args
     return build_object(plan, Path(out), candidates, views)
@@ -264,6 +282,12 @@ def _done(out: Path, name: str) -> dict | None:
     """The record of an object already built completely (both folders renamed into place)."""
     side = out / "synthetic" / name / "parts.json"
     scan = out / "taskgrasp" / "scans" / name / "grasps"
+    skipped = out / "synthetic" / name / SKIPPED
+    if skipped.is_file():
+        try:
+            return json.loads(skipped.read_text(encoding="utf-8"))
+        except ValueError:
+            return None
     if side.is_file() and scan.is_dir():
         try:
             return json.loads(side.read_text(encoding="utf-8"))
@@ -316,7 +340,12 @@ def make(out: str | Path | None = None, preset: str = "default", seed: int = 0, 
                 bar.update()
                 hold.reached("object")
     bar.close()
-    write_labels(out, [records[o.name] for o in plan], p, seed, digest)
+    skipped = {n: r["skipped"] for n, r in records.items() if "skipped" in r}
+    records = {n: r for n, r in records.items() if n not in skipped}
+    write_labels(out, [records[o.name] for o in plan if o.name in records], p, seed, digest, skipped)
+    if skipped and progress:
+        print(f"note: {len(skipped)} objects left out of this view preset: "
+              + "; ".join(f"{n}: {why}" for n, why in sorted(skipped.items())))
     short = {n: len(r["held"]) for n, r in records.items() if len(r["held"]) < N_ANNOTATED}
     if short and progress:
         print(f"note: {len(short)} objects have fewer than {N_ANNOTATED} annotated grasps (the sampler found fewer): "
@@ -329,8 +358,10 @@ def make(out: str | Path | None = None, preset: str = "default", seed: int = 0, 
     return out
 
 
-def write_labels(out: Path, records: list[dict], preset: Preset, seed: int, digest: str) -> None:
-    """task1/task2 results, misc.pkl and the side records, from the per-object records."""
+def write_labels(out: Path, records: list[dict], preset: Preset, seed: int, digest: str,
+                 skipped: dict[str, str] | None = None) -> None:
+    """task1/task2 results, misc.pkl and the side records, from the per-object records
+    (``skipped``: objects left out, name -> why; recorded in ``dataset.json``)."""
     t1 = [f"{r['name']}-{t}-{lab}" for r in records for t, lab in sorted(r["stage1"].items())]
     t2 = []
     for r in records:
@@ -352,6 +383,7 @@ def write_labels(out: Path, records: list[dict], preset: Preset, seed: int, dige
         "preset": preset.name, "seed": seed, "grasps": sum(len(r["held"]) for r in records),
         "objects": len(records), "classes": len({r["synset"] for r in records}),
         "grasps_per_object": {r["name"]: len(r["held"]) for r in records if len(r["held"]) < N_ANNOTATED},
+        **({"skipped": dict(sorted(skipped.items()))} if skipped else {}),
     }, indent=2))
 
 

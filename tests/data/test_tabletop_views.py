@@ -47,3 +47,32 @@ def test_the_tabletop_presets_build_like_the_robot_and_are_not_the_default(tmp_p
     z_table = np.asarray(make_instance(plan.synset, plan.seed).mesh.vertices)[:, 2].min() - mean[2]
     corners = np.einsum("kij,nj->kni", grasps[:, :3, :3].astype(float), hand_corners()) + grasps[:, None, :3, 3]
     assert corners[..., 2].min() >= z_table  # every hand above the table
+
+
+def test_an_object_no_hand_reaches_from_the_table_is_left_out_and_recorded(tmp_path, monkeypatch):
+    """A book lying flat (wider than the hand, too flat to pinch) has no grasp from the table: the
+    tabletop presets leave it out, say so in dataset.json, and a resumed build does not retry it."""
+    import grasp.sampler
+    import pytest
+    from grasp.errors import NoGraspsError
+    from kg.errors import TogError
+
+    plan = procedural.object_plan(procedural.PRESETS["tiny-tabletop"], 0)[1]  # the knife
+    (tmp_path / "taskgrasp" / "scans").mkdir(parents=True)
+    (tmp_path / "synthetic").mkdir()
+
+    def nothing(*args, **kwargs):
+        raise NoGraspsError("no collision-free antipodal grasp found")
+
+    monkeypatch.setattr(grasp.sampler, "sample_grasps", nothing)
+    rec = procedural.build_object(plan, tmp_path, 80, "tabletop")
+    assert rec["name"] == plan.name and "sampler found no grasp" in rec["skipped"]
+    assert procedural._done(tmp_path, plan.name) == rec  # kept: a resumed build does not retry it
+    assert not (tmp_path / "taskgrasp" / "scans" / plan.name).exists()
+    with pytest.raises(TogError, match="found no grasp"):  # the paper's fused scans: still an error
+        procedural.build_object(plan, tmp_path, 80, "fused")
+
+    records = [{"name": "000_mug", "synset": "mug.n.04", "held": [], "stage1": {}, "stage2": {}, "votes": []}]
+    procedural.write_labels(tmp_path, records, procedural.PRESETS["tiny-tabletop"], 0, "d" * 64, {plan.name: rec["skipped"]})
+    doc = json.loads((tmp_path / "synthetic" / "dataset.json").read_text())
+    assert doc["objects"] == 1 and doc["skipped"] == {plan.name: rec["skipped"]}
