@@ -26,7 +26,7 @@ from pathlib import Path
 
 from grasp.data import rules, splits
 from grasp.data.taskgrasp import Sample, TaskGraspData
-from grasp.experiments.discrimination import discrimination
+from grasp.experiments.discrimination import discrimination, pooled
 from grasp.experiments.errors import RunError
 
 INTENT_SOURCES = ("truth", "graph", "text")
@@ -91,8 +91,6 @@ def ceilings(data: TaskGraspData, split: str = "task", sources=INTENT_SOURCES, n
     tasks given their true intent; then a row ``fold="pooled"`` over the folds' groups, as the study
     tables pool them (:func:`~grasp.experiments.discrimination.pooled`). Sources other than
     ``truth`` apply to the task split only."""
-    from grasp.experiments.discrimination import pooled
-
     held = held_parts(data)
     sims = {s: similarities(data, s) for s in sources if s != "truth" and split == "task"}
     out, runs = [], {}
@@ -137,11 +135,11 @@ def main(argv: list[str] | None = None) -> int:
         print(json.dumps(rows, indent=1))
         return 0
     sources = [s for s in INTENT_SOURCES if s in rows[0]]
-    print("fold  " + "  ".join(f"{s + ': within / same-grasp (intent right)':<40}" for s in sources))
+    print("fold   " + "  ".join(f"{s + ': within / same-grasp (intent right)':<40}" for s in sources))
     folds = [r for r in rows if r["fold"] != "pooled"]
     mean = {"fold": "mean", **{s: {k: sum(x[s][k] for x in folds) / len(folds) for k in folds[0][s]} for s in sources}}
     for r in folds + [mean, rows[-1]]:
-        print(f"{r['fold']!s:<5} " + "  ".join(
+        print(f"{r['fold']!s:<6} " + "  ".join(
             f"{r[s]['within_task']:.3f} / {r[s]['same_grasp']:.3f} ({r[s]['intent_right']:.0%})".ljust(40)
             for s in sources))
     return 0
