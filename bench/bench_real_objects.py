@@ -31,15 +31,12 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from grasp.candidates import tabletop_candidates, tabletop_config  # noqa: E402
 from grasp.errors import GraspError  # noqa: E402
-from grasp.realobjects import DEVELOPMENT_SET  # noqa: E402
+from grasp.realobjects import DEVELOPMENT_SET, ONTOLOGY_CLASSES  # noqa: E402
 from grasp.realobjects.capture import tabletop_capture  # noqa: E402
 from grasp.realobjects.checks import SceneChecker  # noqa: E402
 from grasp.realobjects.ycb import load  # noqa: E402
 
 TARGETS = {"coverage": 0.95, "good": 0.95, "kept": 25, "sampling_s": 1.0, "infer_s": 1.5}
-CLASSES = {"025_mug": "mug.n.04", "032_knife": "knife.n.01", "033_spatula": "spatula.n.01", "031_spoon": "tablespoon.n.02",
-           "048_hammer": "hammer.n.02", "043_phillips_screwdriver": "screwdriver.n.01", "037_scissors": "scissors.n.01",
-           "024_bowl": "cereal_bowl.n.01"}  # the ontology's classes; the cups are cup.n.01
 
 
 def run_capture(name, obj, checker, pose, args, config):
@@ -91,7 +88,7 @@ def infer_timing(captures, run_dir=None):
     rows = []
     for name, obj, pose in captures:
         cap = tabletop_capture(obj, seed=pose)
-        res = infer(cap.cloud, "handover", CLASSES.get(name, "cup.n.01"), viewpoint=cap.cameras, seed=pose, progress=False,
+        res = infer(cap.cloud, "handover", ONTOLOGY_CLASSES[name], viewpoint=cap.cameras, seed=pose, progress=False,
                     run_dir=run_dir)
         rows.append(res.timings)
     med = {k: statistics.median(r[k] for r in rows) for k in rows[0]}

@@ -34,30 +34,30 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from grasp.candidates import tabletop_candidates  # noqa: E402
 from grasp.errors import GraspError  # noqa: E402
-from grasp.realobjects import DEVELOPMENT_SET  # noqa: E402
+from grasp.realobjects import DEVELOPMENT_SET, ONTOLOGY_CLASSES  # noqa: E402
 from grasp.realobjects.capture import tabletop_capture  # noqa: E402
 from grasp.realobjects.checks import SceneChecker  # noqa: E402
 from grasp.realobjects.ycb import load  # noqa: E402
 
 TARGET = 0.80
 CUP_TASKS = {"drink": ("body",), "pour": ("body",)}  # keep the rim free for the mouth / the stream
-# object -> (ontology class, {task: parts a person holds for it}); part names of grasp/realobjects/parts.json
+# object -> {task: parts a person holds for it}; part names of grasp/realobjects/parts.json
 TASK_PARTS = {
-    "025_mug": ("mug.n.04", {"drink": ("handle", "body"), "pour": ("handle", "body"), "handover": ("body", "rim")}),
-    "032_knife": ("knife.n.01", {"cut": ("handle",), "slice": ("handle",), "handover": ("blade",)}),
-    "033_spatula": ("spatula.n.01", {"flip": ("handle",), "scoop": ("handle",), "handover": ("head",)}),
-    "031_spoon": ("tablespoon.n.02", {"stir": ("handle",), "scoop": ("handle",), "handover": ("bowl",)}),
-    "048_hammer": ("hammer.n.02", {"hammer": ("handle",), "pound": ("handle",), "handover": ("head",)}),
-    "043_phillips_screwdriver": ("screwdriver.n.01", {"screw": ("handle",), "handover": ("shaft",)}),
-    "037_scissors": ("scissors.n.01", {"cut": ("handles",), "handover": ("blades",)}),
-    "024_bowl": ("cereal_bowl.n.01", {"pour": ("body",)}),
-    **{f"065-{c}_cups": ("cup.n.01", CUP_TASKS) for c in "abcdefghij"},
+    "025_mug": {"drink": ("handle", "body"), "pour": ("handle", "body"), "handover": ("body", "rim")},
+    "032_knife": {"cut": ("handle",), "slice": ("handle",), "handover": ("blade",)},
+    "033_spatula": {"flip": ("handle",), "scoop": ("handle",), "handover": ("head",)},
+    "031_spoon": {"stir": ("handle",), "scoop": ("handle",), "handover": ("bowl",)},
+    "048_hammer": {"hammer": ("handle",), "pound": ("handle",), "handover": ("head",)},
+    "043_phillips_screwdriver": {"screw": ("handle",), "handover": ("shaft",)},
+    "037_scissors": {"cut": ("handles",), "handover": ("blades",)},
+    "024_bowl": {"pour": ("body",)},
+    **{f"065-{c}_cups": CUP_TASKS for c in "abcdefghij"},
 }
 
 
 def judge_capture(name, obj, checker, pose, model, n_kept: int) -> list[dict]:
     """One capture: the cases of every task of the object."""
-    cls, tasks = TASK_PARTS[name]
+    cls, tasks = ONTOLOGY_CLASSES[name], TASK_PARTS[name]
     cap = tabletop_capture(obj, seed=pose)
     try:
         c = tabletop_candidates(cap.cloud, n_kept=n_kept, seed=pose, viewpoint=cap.cameras)

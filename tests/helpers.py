@@ -14,6 +14,16 @@ import urllib.request
 from pathlib import Path
 
 
+def load_script(path: Path):
+    """A script that is not in a package (``scripts/``, ``bench/``), imported as a module from its file."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(Path(path).stem, path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
 def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
