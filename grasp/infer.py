@@ -44,6 +44,16 @@ class Inference:
     warnings: list = field(default_factory=list)  # str, one per thing the user should know
 
 
+def default_run_config():
+    """The run that makes the default model: GCNGrasp on tasks+wordnet, the ``fast`` preset, the
+    held-out-*grasp* split, fold 0: every object, class and task of the data is trained on (a
+    quarter of each object's grasps are held out to stop early and to test), so no task a user
+    asks for was left out of its training, as a held-out-task split leaves 14 (e.g. screw)."""
+    from grasp.experiments.config import RunConfig
+
+    return RunConfig(split="grasp", fold=0)
+
+
 def default_run_dir() -> Path:
     """``<cache>/models/gcngrasp-default-<key>``; the key names the default run's configuration and
     its model preset, so a release that changes the model trains a new default instead of loading
@@ -52,27 +62,25 @@ def default_run_dir() -> Path:
     import json
     from dataclasses import asdict
 
-    from grasp.experiments.config import RunConfig
     from grasp.model.config import preset
     from kg.files import cache_dir
 
-    cfg = RunConfig()
+    cfg = default_run_config()
     key = hashlib.sha256(json.dumps([cfg.to_json(), asdict(preset(cfg.preset))], sort_keys=True,
                                     default=str).encode()).hexdigest()[:12]
     return cache_dir("models", f"gcngrasp-default-{key}")
 
 
 def ensure_default_model(progress: bool = True) -> Path:
-    """The run folder of the default model: GCNGrasp on tasks+wordnet, trained once on the
-    embedded dataset (held-out-task split, fold 0, the CPU preset) on first use. Training is
-    imported only then: loading and scoring a model never import it."""
+    """The run folder of the default model (:func:`default_run_config`), trained once on the
+    embedded dataset on first use. Training is imported only then: loading and scoring a model
+    never import it."""
     from grasp.experiments.checkpoint import CHECKPOINT
-    from grasp.experiments.config import RunConfig
     from grasp.experiments.train import run
 
     d = default_run_dir()
     if not (d / CHECKPOINT).is_file() or not (d / "metrics.json").is_file():
-        run(RunConfig(), d, progress=progress)
+        run(default_run_config(), d, progress=progress)
     return d
 
 

@@ -1,5 +1,9 @@
 """Held-out splits: instance, class or task, k-fold, each category held out exactly once.
 
+``grasp`` (not in the release) holds out grasps: every object, class and task is trained on and
+new grasps of known objects are tested (the split of a model meant for use, e.g. ``tog infer``'s
+default model, which must know every task a user may ask for).
+
 Fold ``f`` tests on the ``f``-th quarter of the categories; of the remaining categories about
 0.10 / 0.75 go to validation, the rest to training (overall about 0.65 / 0.10 / 0.25 as in the
 release). Only Stage-1-valid pairs (those with Stage-2 labels) are ever tested; the grasps of a
@@ -25,7 +29,9 @@ def category(sample: Sample, kind: str, data: TaskGraspData) -> str:
         return data.synsets[sample.obj]
     if kind == "task":
         return sample.task
-    raise DataFormatError(f"unknown split kind {kind!r}; use instance, class or task")
+    if kind == "grasp":
+        return f"{sample.obj}/{sample.grasp_id}"
+    raise DataFormatError(f"unknown split kind {kind!r}; use instance, class, task or grasp")
 
 
 def assign(categories: list[str], folds: int, seed: int, val_fraction: float = 0.10 / 0.75) -> list[dict[str, str]]:

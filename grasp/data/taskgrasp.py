@@ -26,7 +26,7 @@ from kg.errors import TogError
 
 STAGE1_LABELS = {"True": True, "Weak True": True, "False": False, "Weak False": False}
 STAGE2_LABELS = {1, 0, -1, -2}  # suitable, unclear, not suitable, undecided; only 1 is positive
-SPLIT_KINDS = {"instance": "i", "class": "o", "task": "t"}
+SPLIT_KINDS = {"instance": "i", "class": "o", "task": "t", "grasp": "g"}  # "g": ours (not in the release)
 
 
 class DataFormatError(TogError):

@@ -10,7 +10,7 @@ from grasp.experiments.errors import RunError
 from grasp.model.registry import MODELS
 
 CONFIG = "config.json"  # the file name inside a run folder
-SPLITS = ("instance", "class", "task")
+SPLITS = ("instance", "class", "task", "grasp")  # held-out settings (grasp: every object and task trained on)
 HELDOUT_EDGES = ("all", "train")
 # the default study (grasp.experiments.study.StudyConfig; here so that the CLI reads them without numpy)
 STUDY_VARIANTS = ("tasks+wordnet", "tasks", "wordnet")  # graph variants of GCNGrasp (the first: every model's)
@@ -23,7 +23,7 @@ _TYPES = {"str": (str,), "int": (int,), "float": (int, float), "bool": (bool,), 
 class RunConfig:
     model: str = "gcngrasp"  # a name of grasp.model.registry.MODELS
     variant: str = "tasks+wordnet"  # knowledge-graph variant (kg.variants)
-    split: str = "task"  # held-out setting: instance | class | task
+    split: str = "task"  # held-out setting: instance | class | task | grasp (new grasps of known objects)
     fold: int = 0  # which of the 4 folds is tested
     preset: str = "fast"  # model recipe: fast | cpu | paper | tiny (grasp.model.config)
     seed: int = 0  # seeds initialisation, sample order, augmentation and resampling

@@ -20,7 +20,8 @@ from grasp.experiments.metrics import LEVELS
 from grasp.model.registry import MODELS, table_order
 from kg.files import atomic_write
 
-SPLIT_NAMES = {"instance": "held-out instance", "class": "held-out class", "task": "held-out task"}
+SPLIT_NAMES = {"instance": "held-out instance", "class": "held-out class", "task": "held-out task",
+               "grasp": "held-out grasp"}
 
 # The paper, Table 2 (real TaskGrasp): setting -> model -> (instance, class, task) mAP (a model the
 # paper lacks has no entry and prints "-")
@@ -54,7 +55,7 @@ def _default_variant(results: list[dict]) -> str:
 def table2(results: list[dict]) -> list[dict]:
     dv = _default_variant(results)
     rows = []
-    for split in ("instance", "class", "task"):
+    for split in SPLIT_NAMES:
         for model in table_order():
             r = next((x for x in results if x["model"] == model and x["split"] == split and
                       (not _ablated(model) or x["variant"] == dv)), None)
@@ -69,7 +70,7 @@ def table2(results: list[dict]) -> list[dict]:
                 row[m] = d["auc"] if d else None
                 row[f"{m}_ci"] = d["ci"] if d else None
                 row[f"{m}_spread"] = d["spread_folds"] if d else None
-            row["paper"] = PAPER_TABLE2[split].get(model, (None, None, None))
+            row["paper"] = PAPER_TABLE2.get(split, {}).get(model, (None, None, None))
             rows.append(row)
     return rows
 
@@ -114,7 +115,7 @@ def markdown(results_doc: dict, label: str) -> str:
            "± spread (std over folds; Random: over seeds). `*` marks the held-out metric. "
            "Paper = the CoRL 2020 paper on the real TaskGrasp, for reference only.", ""]
     t2 = table2(res)
-    for split in ("instance", "class", "task"):
+    for split in SPLIT_NAMES:
         rows = [r for r in t2 if r["setting"] == split]
         if not rows:
             continue

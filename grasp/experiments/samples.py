@@ -67,13 +67,14 @@ class Inputs:
         return self._clouds[obj]
 
     def frame(self, obj: str):
-        """The object's principal-axis frame ``(mean, axes)``, computed once (principal-context encodings)."""
-        if self.enc_cfg.frame != "gripper" or self.enc_cfg.context != "principal":
+        """The frame ``(mean, axes)`` of the object's global context (:func:`grasp.model.inputs.context_frame`),
+        computed once; None for encodings without one."""
+        if self.enc_cfg.frame != "gripper" or self.enc_cfg.context == "gripper":
             return None
         if obj not in self._frames:
-            from grasp.model.inputs import principal_axes
+            from grasp.model.inputs import context_frame
 
-            self._frames[obj] = principal_axes(self.cloud(obj))
+            self._frames[obj] = context_frame(self.cloud(obj), self.enc_cfg.context)
         return self._frames[obj]
 
     def crop(self, obj: str, gid: int):

@@ -43,7 +43,9 @@ class EncoderConfig:
     frame: str = "object"  # "object": object frame + 7 gripper points (paper) | "gripper": cloud in the grasp frame
     local_points: int = 0  # gripper frame: of num_points, this many nearest to the grasp centre (the local crop)
     frame_scale: float = 0.25  # gripper frame: metres per input unit
-    context: str = "gripper"  # gripper frame: global points in the "gripper" frame or the object's "principal" frame
+    context: str = "gripper"  # gripper frame: global points (and the 7 gripper points) in the "gripper" frame, the
+    #   object's "principal"-axis frame, an "upright" one (z up, x the long horizontal axis) or the data's own
+    #   "object" axes (grasp.model.inputs.context_frame; only the last depends on the object's pose)
     mlp: tuple[int, ...] = (64, 128, 256)  # pointnet: widths of the shared per-point MLP
 
 

@@ -220,6 +220,43 @@ def principal_axes(xyz: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
     return xyz.mean(0), torch.as_tensor(principal_frame(xyz.double().numpy())[0], dtype=xyz.dtype)
 
 
+def upright_axes(xyz: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """``(mean (3,), axes (3, 3))`` of a gravity-aligned frame: z stays the cloud's z, which must be
+    up (the table's normal; the procedural objects are z-up), x is the principal axis of
+    the points projected on the table plane, signed by their third moment along it, y = z x x.
+    Unlike :func:`principal_axes` the axes cannot swap between a tall and a wide object.
+
+    Shapes:
+        xyz: (N, 3) -> (3,), (3, 3)
+    """
+    mean = xyz.mean(0)
+    x = (xyz - mean).double()[:, :2]  # (N, 2) on the table plane
+    w, v = torch.linalg.eigh(x.T @ x / max(len(x) - 1, 1))  # ascending
+    a = v[:, -1]  # (2,) the long horizontal axis
+    if float(((x @ a) ** 3).mean()) < 0:
+        a = -a
+    axes = torch.tensor([[a[0], -a[1], 0.0], [a[1], a[0], 0.0], [0.0, 0.0, 1.0]], dtype=torch.float64)
+    return mean, axes.to(xyz.dtype)
+
+
+def context_frame(xyz: torch.Tensor, context: str) -> tuple[torch.Tensor, torch.Tensor]:
+    """``(mean, axes)`` of the frame the global context of :func:`encode_gripper` is expressed in:
+    ``principal`` (:func:`principal_axes`), ``upright`` (:func:`upright_axes`) or ``object`` (the
+    cloud's own axes, about its mean: the procedural generator builds each shape family in one
+    orientation, so on its data this frame tells the part by position alone; a robot's capture has
+    no such frame, the object lies at any yaw: a diagnostic, see the README)."""
+    if context == "principal":
+        return principal_axes(xyz)
+    if context == "upright":
+        return upright_axes(xyz)
+    if context == "object":
+        return xyz.mean(0), torch.eye(3, dtype=xyz.dtype)
+    raise InputError(f"context must be one of {', '.join(CONTEXTS)}, not {context!r}")
+
+
+CONTEXTS = ("gripper", "principal", "upright", "object")  # EncoderConfig.context
+
+
 def encode_gripper(cloud, grasps, n_points: int = 256, n_local: int = 128, scale: float = 0.25,
                    seed: int | torch.Generator | None = 0, crop: torch.Tensor | None = None,
                    context: str = "gripper", frame: tuple[torch.Tensor, torch.Tensor] | None = None) -> torch.Tensor:
@@ -255,8 +292,8 @@ def encode_gripper(cloud, grasps, n_points: int = 256, n_local: int = 128, scale
     rot, trans = grasps[:, :3, :3], grasps[:, :3, 3]  # (M, 3, 3), (M, 3)
     glob = resample(xyz, n_points - n_local, g)  # (n_g, 3) shared by the M grasps
     M = grasps.shape[0]
-    if context == "principal":
-        mean, axes = principal_axes(xyz) if frame is None else frame  # (3,), (3, 3)
+    if context != "gripper" and context in CONTEXTS:
+        mean, axes = context_frame(xyz, context) if frame is None else frame  # (3,), (3, 3)
         gp = gripper_points(grasps)  # (M, 7, 3)
         parts = [((glob - mean) @ axes).unsqueeze(0).expand(M, -1, -1), (gp - mean) @ axes]
         flags = [torch.zeros(M, glob.shape[0]), torch.full((M, gp.shape[1]), 2.0)]
@@ -264,7 +301,7 @@ def encode_gripper(cloud, grasps, n_points: int = 256, n_local: int = 128, scale
         parts = [(glob.unsqueeze(0) - trans[:, None]) @ rot]  # (M, n_g, 3) gripper frame
         flags = [torch.zeros(M, glob.shape[0])]
     else:
-        raise InputError(f"context must be 'gripper' or 'principal', not {context!r}")
+        raise InputError(f"context must be one of {', '.join(CONTEXTS)}, not {context!r}")
     if n_local:
         parts.append(gripper_crop(xyz, grasps, n_local) if crop is None else crop)
         flags.append(torch.ones(grasps.shape[0], n_local))
@@ -272,7 +309,7 @@ def encode_gripper(cloud, grasps, n_points: int = 256, n_local: int = 128, scale
     region = DEFAULT_HAND.closing_region()
     lo, hi = torch.tensor(region.lo, dtype=local.dtype), torch.tensor(region.hi, dtype=local.dtype)
     inside = ((local >= lo) & (local <= hi)).all(dim=-1).float()  # (M, n)
-    if context == "principal":
+    if context != "gripper":
         inside = inside * (torch.cat(flags, dim=1) == 1)  # only the crop is in the gripper frame
     return torch.cat([local / scale, inside.unsqueeze(-1), torch.cat(flags, dim=1).unsqueeze(-1)], dim=-1)
 

@@ -28,7 +28,7 @@ class PointNetEncoder(nn.Module):
             c = w
         self.mlp = nn.Sequential(*layers)
         self.split_pool = cfg.frame == "gripper" and 0 < cfg.local_points < cfg.num_points
-        self.pools = (3 if cfg.context == "principal" else 2) if self.split_pool else 1
+        self.pools = (2 if cfg.context == "gripper" else 3) if self.split_pool else 1
         c = c * self.pools
         head = []
         for w in cfg.fc:

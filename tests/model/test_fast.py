@@ -83,3 +83,37 @@ def test_pose_features_join_the_shape_embedding(adj, emb, cloud, grasps):
     assert model.score(cloud.numpy(), grasps.numpy(), "pour", "mug").shape == (5,)
     with pytest.raises(Exception, match="points must be"):
         model(pts[..., :-1], t.expand(5), c.expand(5))
+
+
+def _yaw(deg: float) -> torch.Tensor:
+    c, s = np.cos(np.radians(deg)), np.sin(np.radians(deg))
+    return torch.tensor([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]], dtype=torch.float32)
+
+
+@pytest.mark.parametrize("context, invariant", [("principal", True), ("upright", True), ("object", False)])
+def test_context_frames_and_their_invariance_to_the_objects_yaw(cloud, grasps, context, invariant):
+    """Turning object and grasps together about the up axis leaves pose-invariant encodings as they
+    are; the object frame (the data's own axes) moves with it."""
+    from grasp.model.inputs import context_frame
+
+    skewed = cloud.clone()
+    skewed[:60, 0] += 0.15  # a long axis with a definite sign
+    enc = CFG.encoder.__class__(**{**CFG.encoder.__dict__, "context": context})
+    mean, axes = context_frame(skewed, context)
+    assert torch.allclose(axes.T @ axes, torch.eye(3), atol=1e-5) and float(torch.linalg.det(axes)) == pytest.approx(1)
+    if context == "upright":
+        assert torch.allclose(axes[:, 2], torch.tensor([0.0, 0.0, 1.0]))  # up stays up
+    r = _yaw(70)
+    moved = grasps.clone()
+    moved[:, :3, :3], moved[:, :3, 3] = r @ grasps[:, :3, :3], grasps[:, :3, 3] @ r.T
+    a = encode_for(enc, skewed, grasps, seed=0)
+    b = encode_for(enc, skewed @ r.T, moved, seed=0)
+    assert torch.allclose(a, b, atol=1e-4) == invariant
+
+
+def test_an_unknown_context_is_one_error(cloud):
+    from grasp.model.errors import InputError
+    from grasp.model.inputs import context_frame
+
+    with pytest.raises(InputError, match="context must be one of"):
+        context_frame(cloud, "camera")
