@@ -1,6 +1,6 @@
 """Does the best grasp lie on the part a person uses for the task? Real objects (YCB), tabletop captures.
 
-    python bench/bench_task_parts.py [--run RUN_DIR] [--poses 5] [--objects 025_mug,032_knife] [-o result.json]
+    python bench/bench_task_parts.py [--run RUN_DIR[,RUN_DIR...]] [--poses 5] [--objects 025_mug,032_knife] [-o result.json]
 
 For each object of the real-object development set (grasp.realobjects.DEVELOPMENT_SET), each
 random pose (one simulated single-view capture, as bench_real_objects.py) and each task of
@@ -55,25 +55,28 @@ TASK_PARTS = {
 }
 
 
-def judge_capture(name, obj, checker, pose, model, n_kept: int) -> list[dict]:
-    """One capture: the cases of every task of the object."""
+def judge_capture(name, obj, checker, pose, models: dict, n_kept: int) -> list[dict]:
+    """One capture: the cases of every task of the object, for each of ``models`` ({run: model}),
+    all scoring the same candidates."""
     cls, tasks = ONTOLOGY_CLASSES[name], TASK_PARTS[name]
     cap = tabletop_capture(obj, seed=pose)
     try:
         c = tabletop_candidates(cap.cloud, n_kept=n_kept, seed=pose, viewpoint=cap.cameras)
     except GraspError as exc:
-        return [{"object": name, "pose": pose, "task": t, "error": str(exc), "right": False, "chance": 0.0,
-                 "reachable": False, "blind_right": False} for t in tasks]
+        return [{"model": run, "object": name, "pose": pose, "task": t, "error": str(exc), "right": False,
+                 "chance": 0.0, "reachable": False, "blind_right": False} for run in models for t in tasks]
     held = checker.check(c.poses, cap.object_pose).held_part  # (K,) part index, -1 none
     names = np.array([obj.part_names[i] if i >= 0 else "" for i in held])
-    best = {t: int(np.argmax(model.score(c.object_cloud, c.poses, t, cls, seed=pose))) for t in tasks}
     rows = []
-    for t, parts in tasks.items():
-        ok = np.isin(names, parts)  # (K,) kept candidate on a right part
-        others = [best[u] for u in tasks if u != t]
-        rows.append({"object": name, "pose": pose, "task": t, "best_part": str(names[best[t]]) or None,
-                     "right": bool(ok[best[t]]), "chance": float(ok.mean()), "reachable": bool(ok.any()),
-                     "blind_right": float(np.mean([ok[i] for i in others])) if others else float("nan")})
+    for run, model in models.items():
+        best = {t: int(np.argmax(model.score(c.object_cloud, c.poses, t, cls, seed=pose))) for t in tasks}
+        for t, parts in tasks.items():
+            ok = np.isin(names, parts)  # (K,) kept candidate on a right part
+            others = [best[u] for u in tasks if u != t]
+            rows.append({"model": run, "object": name, "pose": pose, "task": t,
+                         "best_part": str(names[best[t]]) or None, "right": bool(ok[best[t]]),
+                         "chance": float(ok.mean()), "reachable": bool(ok.any()),
+                         "blind_right": float(np.mean([ok[i] for i in others])) if others else float("nan")})
     return rows
 
 
@@ -88,7 +91,8 @@ def summarise(rows: list[dict]) -> dict:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--run", default=None, help="a `tog train` run folder (default: the model `tog infer` uses)")
+    ap.add_argument("--run", default=None, help="`tog train` run folders, comma-separated, scored on the same "
+                    "candidates (default: the model `tog infer` uses)")
     ap.add_argument("--objects", default=",".join(DEVELOPMENT_SET))
     ap.add_argument("--poses", type=int, default=5, help="random poses per object (capture seeds 0..poses-1)")
     ap.add_argument("--keep", type=int, default=50, help="candidates kept and scored per capture")
@@ -97,31 +101,39 @@ def main() -> None:
 
     from grasp.infer import ensure_default_model, load_model
 
-    run = args.run or str(ensure_default_model(progress=False))
-    model = load_model(run)[0]
-    rows, per = [], {}
-    print(f"model: {run}\n{'object':<26} {'cases':>5} {'right':>6} {'chance':>6} {'reachable':>9} {'task-blind':>10}",
-          flush=True)
+    runs = args.run.split(",") if args.run else [str(ensure_default_model(progress=False))]
+    models = {run: load_model(run)[0] for run in runs}
+    rows = []
     for name in args.objects.split(","):
         obj = load(name)
         checker = SceneChecker(obj)
-        obj_rows = [r for p in range(args.poses) for r in judge_capture(name, obj, checker, p, model, args.keep)]
-        rows += obj_rows
-        s = per[name] = summarise(obj_rows)
-        print(f"{name:<26} {s['cases']:5d} {s['right']:6.1%} {s['chance']:6.1%} {s['reachable']:9.1%} "
-              f"{s['task_blind']:10.1%}", flush=True)
-    by_task = {}
-    for r in rows:
-        by_task.setdefault(r["task"], []).append(r)
-    pooled = summarise(rows)
-    print(f"{'all':<26} {pooled['cases']:5d} {pooled['right']:6.1%} {pooled['chance']:6.1%} "
-          f"{pooled['reachable']:9.1%} {pooled['task_blind']:10.1%}   (target right >= {TARGET:.0%})")
-    for t, rs in sorted(by_task.items()):
-        s = summarise(rs)
-        print(f"  task {t:<19} {s['cases']:5d} {s['right']:6.1%} {s['chance']:6.1%} {s['reachable']:9.1%}")
-    doc = {"run": run, "poses": args.poses, "load_average": os.getloadavg()[0], "pooled": pooled, "objects": per,
-           "tasks": {t: summarise(rs) for t, rs in by_task.items()}, "rows": rows,
-           "median_chance": statistics.median(r["chance"] for r in rows) if rows else None}
+        rows += [r for p in range(args.poses) for r in judge_capture(name, obj, checker, p, models, args.keep)]
+        for run in runs:
+            s = summarise([r for r in rows if r["object"] == name and r["model"] == run])
+            print(f"{name:<26} {s['cases']:5d} {s['right']:6.1%} {s['chance']:6.1%} {s['reachable']:9.1%} "
+                  f"{s['task_blind']:10.1%}  {run}", flush=True)
+    docs = {}
+    for run in runs:
+        mine = [r for r in rows if r["model"] == run]
+        print(f"\nmodel: {run}\n{'object':<26} {'cases':>5} {'right':>6} {'chance':>6} {'reachable':>9} "
+              f"{'task-blind':>10}")
+        per = {}
+        for name in args.objects.split(","):
+            s = per[name] = summarise([r for r in mine if r["object"] == name])
+            print(f"{name:<26} {s['cases']:5d} {s['right']:6.1%} {s['chance']:6.1%} {s['reachable']:9.1%} "
+                  f"{s['task_blind']:10.1%}")
+        by_task = {}
+        for r in mine:
+            by_task.setdefault(r["task"], []).append(r)
+        pooled = summarise(mine)
+        print(f"{'all':<26} {pooled['cases']:5d} {pooled['right']:6.1%} {pooled['chance']:6.1%} "
+              f"{pooled['reachable']:9.1%} {pooled['task_blind']:10.1%}   (target right >= {TARGET:.0%})")
+        for t, rs in sorted(by_task.items()):
+            s = summarise(rs)
+            print(f"  task {t:<19} {s['cases']:5d} {s['right']:6.1%} {s['chance']:6.1%} {s['reachable']:9.1%}")
+        docs[run] = {"pooled": pooled, "objects": per, "tasks": {t: summarise(rs) for t, rs in by_task.items()},
+                     "median_chance": statistics.median(r["chance"] for r in mine) if mine else None}
+    doc = {"runs": docs, "poses": args.poses, "load_average": os.getloadavg()[0], "rows": rows}
     if args.out:
         with open(args.out, "w", encoding="utf-8") as fh:
             json.dump(doc, fh, indent=1)
