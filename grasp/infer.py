@@ -116,7 +116,6 @@ def load_model(run_dir: str | Path, kg_spec: str | None = None):
     adj = g.adjacency(cfg.variant.replace("+instances", ""), cfg.min_score)
     model, _ = build(cfg, adj)
     state = load_checkpoint(run_dir / CHECKPOINT)["model"]
-    own = model.state_dict()
     same_graph = state.get("_extra_state", {}).get("digest") == adj.digest
     if not same_graph:
         if info.graph_bound:
@@ -125,20 +124,7 @@ def load_model(run_dir: str | Path, kg_spec: str | None = None):
                              f"use a {usable} run with --kg")
         if model.cfg.finetune_embeddings:
             raise InferError("this run fine-tuned its node embeddings; it needs the graph it was trained on")
-        # the graph changed (an added class or task): reuse every weight, keep the new graph's
-        # node table (frozen text embeddings, identical rows for the nodes both graphs share)
-        extra = state.get("_extra_state", {})
-        seen = extra.get("seen")  # nodes trained on, by name (transfer="graph")
-        if "node_embed" in state:  # learned rows per node, moved to the new graph's nodes by name (new nodes: 0)
-            rows = {n: i for i, n in enumerate(extra.get("names", ()))}
-            table = own["node_embed"].clone()
-            for j, n in enumerate(model.node_names):
-                if n in rows:
-                    table[j] = state["node_embed"][rows[n]]
-            state["node_embed"] = table
-        state = {k: v for k, v in state.items() if k not in ("_extra_state", "nodes.table")}
-        state["nodes.table"] = own["nodes.table"]
-        state["_extra_state"] = {**own["_extra_state"], **({"seen": seen} if seen is not None else {})}
+        state = model.state_for_graph(state)  # the graph changed (an added class or task)
     try:
         model.load_state_dict(state)
     except RuntimeError as exc:

@@ -100,6 +100,18 @@ class GraspModel(nn.Module):
             raise GraphMismatchError(f"checkpoint holds a {kind} model, not {self.kind}")
 
     # ---- names -> node indices ------------------------------------------------------------------
+    def state_for_graph(self, state: dict) -> dict:
+        """A checkpoint's ``state_dict`` of this kind of model, trained on *another* graph (a user
+        added a class or a task), made to fit this model's graph: every learned weight is kept;
+        the node table is this graph's (frozen text embeddings: identical rows for the nodes both
+        graphs share) and so is the graph identity. Models with per-node state extend it."""
+        own = self.state_dict()
+        out = {k: v for k, v in state.items() if k not in ("_extra_state", "nodes.table")}
+        if "nodes.table" in own:
+            out["nodes.table"] = own["nodes.table"]
+        out["_extra_state"] = dict(own["_extra_state"])
+        return out
+
     def resolve(self, name: str, node_type: str) -> int:
         """Node index of a task / object class given by node name (``mug.n.04``) or unique label."""
         adj = self._adjacency

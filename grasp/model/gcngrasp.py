@@ -116,6 +116,22 @@ class GCNGrasp(GraspModel):
             self.seen.fill_(False)
             self.seen[[index[n] for n in state["seen"] if n in index]] = True
 
+    def state_for_graph(self, state: dict) -> dict:
+        """As :meth:`GraspModel.state_for_graph`; the nodes seen in training and the learned rows
+        of ``node_embed`` follow their node names onto this graph (its new nodes: unseen, rows 0)."""
+        out = super().state_for_graph(state)
+        extra = state.get("_extra_state", {})
+        if "seen" in extra:
+            out["_extra_state"]["seen"] = extra["seen"]
+        if "node_embed" in state:
+            rows = {n: i for i, n in enumerate(extra.get("names", ()))}
+            table = torch.zeros_like(self.node_embed)  # (V, E) this graph's nodes
+            for j, n in enumerate(self.node_names):
+                if n in rows:
+                    table[j] = state["node_embed"][rows[n]]
+            out["node_embed"] = table
+        return out
+
     def transferred(self, h: torch.Tensor) -> torch.Tensor:
         """Node outputs with unseen nodes' rows replaced by their borrowed mixture: (V, F) -> (V, F)."""
         if self.cfg.transfer != "graph" or bool(self.seen.all()):
