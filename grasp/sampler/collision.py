@@ -9,7 +9,7 @@ import numpy as np
 
 from grasp.geometry import HandGeometry
 from grasp.sampler.config import SamplerConfig
-from grasp.sampler.ragged import BIG, project, seg_min, segments
+from grasp.sampler.ragged import BIG, project, seg_min, segments, take_rows
 from grasp.sampler.table import TableTerms
 
 __all__ = ["Hands", "Placer", "PreparedCloud"]
@@ -147,22 +147,28 @@ class PreparedCloud:
         # ... nor, whatever the orientation about the height axis, points farther than this (squared)
         self.reach2 = min(self.corridor2, self.x_reach**2 + self.y_reach**2 + self.slab_half**2)
 
-    def slab_pairs(self, origin: np.ndarray, height: np.ndarray, U: np.ndarray, V: np.ndarray, reach: bool = False):
+    def slab_pairs(self, origin: np.ndarray, height: np.ndarray, U: np.ndarray, V: np.ndarray, reach: bool = False,
+                   points: np.ndarray | None = None):
         """Points within the grown finger height of each frame and within the corridor of its
         ``origin`` ``(G, 3)`` (with ``reach``: within the reach of any hand about the frame's height
-        axis, a smaller ball); ``height, U, V`` ``(G, 3)`` are the frames' axes. Returns ``(group
-        ids (M,), point ids (M,), u (M,), v (M,), z (M,))``, float32 coordinates, group-major."""
+        axis, a smaller ball); ``height, U, V`` ``(G, 3)`` are the frames' axes; ``points``: only
+        these point ids ``(Q,)`` (ascending; default all). Returns ``(group ids (M,), point ids
+        (M,), u (M,), v (M,), z (M,))``, float32 coordinates, group-major; the values of a pair do
+        not depend on which groups or points were asked for."""
         P, o32 = self.pts32, origin.astype(np.float32)
-        z = project(height.astype(np.float32), self.pts32T)
+        PT = self.pts32T if points is None else self.pts32T[:, points]
+        z = project(height.astype(np.float32), PT)
         z -= np.einsum("gi,gi->g", height, origin).astype(np.float32)[:, None]
         g, p = np.nonzero(np.abs(z) <= _F(self.slab_half))
-        d = P[p] - o32[g]
         z = z[g, p]
+        if points is not None:
+            p = points[p]
+        d = take_rows(P, p) - take_rows(o32, g)
         keep = np.einsum("mi,mi->m", d, d) <= _F(self.reach2 if reach else self.corridor2)
         if not keep.all():
             g, p, d, z = g[keep], p[keep], d[keep], z[keep]
-        u = np.einsum("mi,mi->m", d, U.astype(np.float32)[g])
-        v = np.einsum("mi,mi->m", d, V.astype(np.float32)[g])
+        u = np.einsum("mi,mi->m", d, take_rows(U.astype(np.float32), g))
+        v = np.einsum("mi,mi->m", d, take_rows(V.astype(np.float32), g))
         return g, p, u, v, z
 
     def hands(self, origin: np.ndarray, axes: np.ndarray, chunk: int = 256, table=None) -> Hands:
@@ -180,9 +186,9 @@ class PreparedCloud:
             Zk -= off[:, 2:3]
             k, p = np.nonzero(np.abs(Zk) <= _F(self.slab_half))  # the slab first, then x and y there
             z = Zk[k, p]
-            q = P[p]
-            X = np.einsum("mi,mi->m", q, a[k, 0]) - off[k, 0]
-            Y = np.einsum("mi,mi->m", q, a[k, 1]) - off[k, 1]
+            q = take_rows(P, p)
+            X = np.einsum("mi,mi->m", q, take_rows(a[:, 0], k)) - off[k, 0]
+            Y = np.einsum("mi,mi->m", q, take_rows(a[:, 1], k)) - off[k, 1]
             keep = (X <= _F(self.x_reach)) & (np.abs(Y) <= _F(self.y_reach)) & (X * X + Y * Y + z * z <= _F(self.corridor2))
             ks.append(k[keep] + s), ps.append(p[keep]), Xs.append(X[keep]), Ys.append(Y[keep]), Zs.append(z[keep])
         g, p, X, Y, Z = (np.concatenate(x) for x in (ks, ps, Xs, Ys, Zs))
@@ -190,7 +196,7 @@ class PreparedCloud:
         nrm, tr = self.nrm32, self.trusted
 
         def gather(el):
-            return np.einsum("ei,eji->je", nrm[p[el]], A[g[el]]), tr[p[el]]
+            return np.einsum("ei,eji->je", take_rows(nrm, p[el]), take_rows(A, g[el])), tr[p[el]]
 
         terms = None if table is None else table.terms(origin, axes[:, 0], axes[:, 1], axes[:, 2])
         return Hands(X, Y, starts, g, gather, Z.__getitem__, terms)

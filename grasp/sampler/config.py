@@ -62,6 +62,10 @@ class SamplerConfig:
     table_clearance: float = 0.004
     table_retreat: float = 0.05
     table_hand_axes: tuple[str, ...] = ("vertical", "horizontal")  # see grasp.sampler.table
+    # with a table: hands that the points of every screen_stride-th cloud point (and the seeds) already
+    # block are dropped before the full collision search (exact: a subset's nearest points are never
+    # nearer; only speed; 1: off)
+    screen_stride: int = 8
     unseen_occupied: bool = True  # with a viewpoint: hands must stay in the space the camera(s) saw free
     mirror_visibility: bool = True  # ... or whose mirror image they saw free (the completion's planes)
     second_mirror: bool = True  # with a viewpoint: a second symmetry plane across the line of sight (bowls, cups)
@@ -92,6 +96,8 @@ class SamplerConfig:
             raise ValueError(f"table_hand_axes must be a subset of {TABLE_AXES}, got {self.table_hand_axes!r}")
         if self.table_clearance < 0 or self.table_retreat < 0:
             raise ValueError("table_clearance and table_retreat must be non-negative")
+        if self.screen_stride < 1:
+            raise ValueError(f"screen_stride must be a positive number of points, got {self.screen_stride}")
         if self.batch_seeds < 1 or self.max_per_seed < 0 or self.max_seed_factor <= 0:
             raise ValueError("batch_seeds must be positive, max_per_seed and max_seed_factor non-negative")
 

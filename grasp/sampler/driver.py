@@ -21,7 +21,7 @@ from grasp.sampler.normals import (
     normal_reliability,
     refine_normals,
 )
-from grasp.sampler.ragged import segments
+from grasp.sampler.ragged import segments, take_rows
 from grasp.sampler.seeds import SeedSchedule
 from grasp.sampler.table import Table, TableTerms
 from grasp.scene import check_object_extent, validate_cloud
@@ -273,15 +273,16 @@ def _first_pass(cloud: PreparedCloud, frame_normals, tree, idx, cfg, placer, han
         U, V, Hx = (np.concatenate([W.reshape(S, F0, 3), T], axis=1).reshape(-1, 3) for W, T in ((U, tu), (V, tv), (Hx, th)))
     P = np.repeat(pts[idx], F, axis=0)  # (G, 3), G = S * F, group g = seed * F + family
     clock.lap("frames")
-    g, p, du, dv, z = cloud.slab_pairs(P, Hx, U, V, reach=table is not None)
-    G, M = len(P), len(g)
-    counts_g = np.bincount(g, minlength=G)
-    starts_g, _ = segments(counts_g)
+    G = len(P)
     c, s = cos_t.astype(np.float32), sin_t.astype(np.float32)  # (O, 1)
     W32 = [W.astype(np.float32) for W in (U, V, Hx)]
     cf, sf = c[:, 0], s[:, 0]
     terms, hh = None, None
     if table is None:
+        g, p, du, dv, z = cloud.slab_pairs(P, Hx, U, V)
+        M = len(g)
+        counts_g = np.bincount(g, minlength=G)
+        starts_g, _ = segments(counts_g)
         X = (-c * du - s * dv).ravel()  # hand h = o * G + g sees the (o, m) block
         Y = (-c * dv + s * du).ravel()
         starts = (np.arange(O)[:, None] * M + starts_g[None]).ravel()
@@ -290,47 +291,39 @@ def _first_pass(cloud: PreparedCloud, frame_normals, tree, idx, cfg, placer, han
 
         def split(el):
             return np.divmod(el.astype(np.int32), np.int32(M)) if small else np.divmod(el, M)
+
+        def take_z(el):
+            return z[split(el)[1]]
     else:  # only the hands the table leaves room for (h = o * G + g: x = -c U - s V, y = -c V + s U, z = Hx)
-        c64, s64 = cos_t[:, 0][:, None, None], sin_t[:, 0][:, None, None]
-        hx = (-c64 * U[None] - s64 * V[None]).reshape(-1, 3)
-        hy = (-c64 * V[None] + s64 * U[None]).reshape(-1, 3)
-        terms = table.terms(np.tile(P, (O, 1)), hx, hy, np.tile(Hx, (O, 1)))
-        reach = np.float32(-hand.palm_x)  # the seed stays between the jaws: depth within +-reach
-        room = np.zeros(O * G, bool)
-        for yc in (placer.offsets.min(), placer.offsets.max()):
-            lo, hi = terms.limits(np.full(O * G, yc, np.float32))
-            room |= (np.minimum(hi, reach) >= np.maximum(lo, -reach))
-        hh = np.flatnonzero(room)
+        hh, terms = _table_room(table, P, U, V, Hx, cos_t, sin_t, placer, hand)
+        if len(hh) and cfg.screen_stride > 1:  # hands a subset of the points blocks are blocked (exact)
+            sub = np.union1d(np.arange(0, len(pts), cfg.screen_stride), idx)  # the seeds: every hand sees one
+            groups = np.unique(hh % G)
+            g, _, du, dv, _ = cloud.slab_pairs(P[groups], Hx[groups], U[groups], V[groups], reach=True, points=sub)
+            X, Y, starts, hid, _, _ = _hand_coordinates(hh, groups[g], du, dv, G, cf, sf)
+            alive = ~np.isnan(placer.best_offsets(Hands(X, Y, starts, hid, None, None, terms)))
+            hh, terms = hh[alive], terms.take(alive)
         if len(hh) == 0:
             seeds.report(idx, np.zeros(S, bool))
             return np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros((0, 3, 3)), np.zeros((0, 3)), np.zeros(0)
-        terms = TableTerms(terms.base[hh], terms.nx[hh], terms.ny[hh], terms.retreat)
-        o_h, g_h = np.divmod(hh, G)
-        cnt = counts_g[g_h]
-        starts, hid = segments(cnt)
-        m_el = np.repeat(starts_g[g_h] - starts, cnt) + np.arange(len(hid))
-        dum, dvm = du[m_el], dv[m_el]
-        # hands come orientation by orientation: one block of elements per orientation
-        bounds = np.concatenate([starts, [len(hid)]])[np.searchsorted(o_h, np.arange(O + 1))]
-        X, Y = np.empty_like(dum), np.empty_like(dum)
-        for o in range(O):
-            b0, b1 = bounds[o], bounds[o + 1]
-            X[b0:b1] = -cf[o] * dum[b0:b1] - sf[o] * dvm[b0:b1]
-            Y[b0:b1] = -cf[o] * dvm[b0:b1] + sf[o] * dum[b0:b1]
-        dum = dvm = None
+        groups = np.unique(hh % G)  # only the slabs of groups with a hand left
+        g, p, du, dv, z = cloud.slab_pairs(P[groups], Hx[groups], U[groups], V[groups], reach=True)
+        g = groups[g]
+        X, Y, starts, hid, m_el, bounds = _hand_coordinates(hh, g, du, dv, G, cf, sf)
+        du = dv = None
 
         def split(el):
             return np.searchsorted(bounds, el, side="right") - 1, m_el[el]
 
+        def take_z(el):
+            return z[m_el[el]]
+
     def gather(el):  # normals of the few elements that need them, in the hand frame
         o, mm = split(el)
-        nr, gm = cloud.nrm32[p[mm]], g[mm]
-        a, b, nh = (np.einsum("mi,mi->m", nr, W[gm]) for W in W32)
+        nr, gm = take_rows(cloud.nrm32, p[mm]), g[mm]
+        a, b, nh = (np.einsum("mi,mi->m", nr, take_rows(W, gm)) for W in W32)
         co, so = cf[o], sf[o]
         return np.stack([-co * a - so * b, -co * b + so * a, nh]), cloud.trusted[p[mm]]
-
-    def take_z(el):
-        return z[split(el)[1]]
 
     hands = Hands(X, Y, starts, hid, gather, take_z, terms)
     owner, ok, dv_, yc_, q, target, shallow, ext_ = evaluate(hands, placer, cfg, hand, clock, recentre=False,
@@ -366,3 +359,45 @@ def _first_pass(cloud: PreparedCloud, frame_normals, tree, idx, cfg, placer, han
     axes = np.stack([-ct * U[gi] - st * V[gi], -ct * V[gi] + st * U[gi], Hx[gi]], axis=1)
     max_depth = np.where(shallow[order], dv_[order], np.inf)
     return idx[s_v[order]], P[gi], axes, target[order], max_depth
+
+
+def _table_room(table: Table, P, U, V, Hx, cos_t, sin_t, placer: Placer, hand: HandGeometry):
+    """The hands (``h = o * G + g``: orientation ``o`` of ``cos_t, sin_t`` ``(O, 1)``, group ``g``
+    at ``P`` ``(G, 3)`` with axes ``U, V, Hx``) for which the table leaves room to hold the seed
+    between the jaws at some lateral offset: ``(ids (K,) ascending, their TableTerms)``."""
+    O, G = len(cos_t), len(P)
+    c64, s64 = cos_t[:, 0][:, None, None], sin_t[:, 0][:, None, None]
+    hx = (-c64 * U[None] - s64 * V[None]).reshape(-1, 3)
+    hy = (-c64 * V[None] + s64 * U[None]).reshape(-1, 3)
+    terms = table.terms(np.tile(P, (O, 1)), hx, hy, np.tile(Hx, (O, 1)))
+    reach = np.float32(-hand.palm_x)  # the seed stays between the jaws: depth within +-reach
+    room = np.zeros(O * G, bool)
+    for yc in (placer.offsets.min(), placer.offsets.max()):
+        lo, hi = terms.limits(np.full(O * G, yc, np.float32))
+        room |= (np.minimum(hi, reach) >= np.maximum(lo, -reach))
+    hh = np.flatnonzero(room)
+    return hh, terms.take(hh)
+
+
+def _hand_coordinates(hh, g, du, dv, G: int, cf, sf):
+    """Flat coordinates of the hands ``hh`` ``(H,)`` (ascending ``o * G + group``) from the slab
+    elements of their groups (``g (M,)`` ascending group ids, ``du, dv (M,)`` in-plane
+    coordinates; every hand's group has one): ``X, Y (T,) float32``, ``starts (H,)``, ``hid
+    (T,)``, ``m_el (T,)`` (the slab element of each), ``bounds (O + 1,)`` (the element range of
+    each orientation of ``cf, sf`` ``(O,)``)."""
+    O = len(cf)
+    counts_g = np.bincount(g, minlength=G)
+    starts_g, _ = segments(counts_g)
+    o_h, g_h = np.divmod(hh, G)
+    cnt = counts_g[g_h]
+    starts, hid = segments(cnt)
+    m_el = np.repeat(starts_g[g_h] - starts, cnt) + np.arange(len(hid))
+    dum, dvm = du[m_el], dv[m_el]
+    # hands come orientation by orientation: one block of elements per orientation
+    bounds = np.concatenate([starts, [len(hid)]])[np.searchsorted(o_h, np.arange(O + 1))]
+    X, Y = np.empty_like(dum), np.empty_like(dum)
+    for o in range(O):
+        b0, b1 = bounds[o], bounds[o + 1]
+        X[b0:b1] = -cf[o] * dum[b0:b1] - sf[o] * dvm[b0:b1]
+        Y[b0:b1] = -cf[o] * dvm[b0:b1] + sf[o] * dum[b0:b1]
+    return X, Y, starts, hid, m_el, bounds

@@ -39,6 +39,10 @@ class TableTerms:
     ny: np.ndarray
     retreat: float
 
+    def take(self, rows: np.ndarray) -> "TableTerms":
+        """The terms of the hands ``rows`` (ids or a mask)."""
+        return TableTerms(self.base[rows], self.nx[rows], self.ny[rows], self.retreat)
+
     def limits(self, yc: np.ndarray, rows: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Depth window ``(lo, hi)`` (same shape as ``yc``: ``(H,)`` or ``(H, L)``) that keeps the
         hands (``rows`` of them, default all) at lateral offsets ``yc`` free of the table; an empty

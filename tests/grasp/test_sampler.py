@@ -124,6 +124,8 @@ def test_bad_config_rejected():
         SamplerConfig(batch_seeds=0)
     with pytest.raises(ValueError):
         SamplerConfig(palm_margin=-0.001)
+    with pytest.raises(ValueError, match="screen_stride"):
+        SamplerConfig(screen_stride=0)
 
 
 def test_projection_matches_matmul():

@@ -195,6 +195,20 @@ def test_few_grasps_widen_the_search_and_keep_it_clear_of_the_table(knife_captur
     assert res.table_free.all() and res.good.mean() >= 0.9
 
 
+def test_screening_hands_on_a_subset_of_the_points_changes_no_grasp(knife_capture):
+    # the screen drops only hands a subset of the points already blocks: the same grasps, bit for bit,
+    # in the strict and the widened passes
+    from grasp.candidates import tabletop_candidates, tabletop_config
+
+    cap = knife_capture
+    runs = [tabletop_candidates(cap.cloud, viewpoint=cap.cameras, seed=0,
+                                config=tabletop_config(widen_below=600, screen_stride=k)).sampled for k in (1, 8)]
+    off, on = runs
+    assert len(off.poses) > 0 and off.n_seeds > 0
+    assert np.array_equal(off.poses, on.poses) and np.array_equal(off.quality, on.quality)
+    assert np.array_equal(off.seeds, on.seeds) and off.n_hypotheses == on.n_hypotheses
+
+
 def test_covering_selection_takes_an_isolated_grasp_only_when_its_region_has_nothing_else():
     from grasp.geometry import pose_from_axes
     from grasp.sampler.coverage import select_covering
