@@ -15,6 +15,14 @@ labelled parts with at least one good kept grasp on them. Sampling time: the pip
 sampling stage (sampler + selection), wall and process CPU seconds; medians per object.
 Targets (2 cores): coverage >= 0.95, good >= 95 %, >= 25 kept on every object, sampling <= 1.0 s
 median per capture, `tog infer` <= 1.5 s median (cpu preset, model loading excluded).
+
+Reachability ceiling (``--no-ceiling`` skips it): for every labelled part, a dense search over the
+true mesh and the table (grasp.realobjects.reachability, no cloud) for any grasp the checks above
+count as good on that part; once per object (its captures differ only by a turn about the table
+normal and a shift along it, which change no check; verified per capture). A part the sampler
+covers in some capture is reachable whatever the search found (counted as "search missed").
+Reported per object: parts the search finds unreachable, and coverage among reachable parts next
+to coverage among all parts (the target is on all parts).
 """
 from __future__ import annotations
 
@@ -34,13 +42,16 @@ from grasp.errors import GraspError  # noqa: E402
 from grasp.realobjects import DEVELOPMENT_SET, ONTOLOGY_CLASSES  # noqa: E402
 from grasp.realobjects.capture import tabletop_capture  # noqa: E402
 from grasp.realobjects.checks import SceneChecker  # noqa: E402
+from grasp.realobjects.reachability import part_reachability, same_resting  # noqa: E402
 from grasp.realobjects.ycb import load  # noqa: E402
 
 TARGETS = {"coverage": 0.95, "good": 0.95, "kept": 25, "sampling_s": 1.0, "infer_s": 1.5}
 
 
-def run_capture(name, obj, checker, pose, args, config):
+def run_capture(name, obj, checker, pose, args, config, ceiling=None):
     cap = tabletop_capture(obj, seed=pose, n_views=args.views)
+    if ceiling is not None and not same_resting(ceiling["object_pose"], cap.object_pose):
+        raise RuntimeError(f"{name} pose {pose}: another resting pose than the ceiling's; search it per capture")
     c0 = time.process_time()
     try:
         c = tabletop_candidates(cap.cloud, n_candidates=args.n, n_kept=args.keep, seed=pose,
@@ -65,6 +76,28 @@ def run_capture(name, obj, checker, pose, args, config):
             "stages_s": {k: round(v, 4) for k, v in c.sampled.timings.items()}}
 
 
+def object_ceiling(obj, checker, args):
+    """The reachability search on the object as its first capture places it (see the module)."""
+    cap = tabletop_capture(obj, seed=0, n_views=args.views)
+    t = time.perf_counter()
+    parts = part_reachability(checker, cap.object_pose, seed=0)
+    return {"object_pose": cap.object_pose, "seconds": time.perf_counter() - t,
+            "parts": {r.part: {"reachable": r.reachable, "candidates": r.candidates, "filtered": r.filtered,
+                               "checked": r.checked} for r in parts}}
+
+
+def add_reachable_coverage(rows, ceiling):
+    """Per capture ``coverage_reachable``: the share of the reachable parts with a good kept grasp
+    (reachable: found by the search, or covered by the sampler in any capture of the object)."""
+    covered_any = {p for r in rows for p in r["parts_covered"]}
+    reach = {p for p, v in ceiling["parts"].items() if v["reachable"]} | covered_any
+    ceiling["search_missed"] = sorted(covered_any - {p for p, v in ceiling["parts"].items() if v["reachable"]})
+    ceiling["unreachable"] = sorted(set(ceiling["parts"]) - reach)
+    for r in rows:
+        r["coverage_reachable"] = len(set(r["parts_covered"]) & reach) / len(reach) if reach else float("nan")
+        r["parts_reachable"] = len(reach)
+
+
 def summarise(rows):
     ok = [r for r in rows if "error" not in r]
     found = sum(r["found"] for r in rows)
@@ -75,6 +108,8 @@ def summarise(rows):
         "good": sum(r["good"] * r["found"] for r in rows) / max(found, 1),
         "kept_good": sum(r["kept_good"] * r["kept"] for r in rows) / max(sum(r["kept"] for r in rows), 1),
         "coverage": float(np.mean([r["coverage"] for r in rows])),
+        "coverage_reachable": (float(np.nanmean([r["coverage_reachable"] for r in rows]))
+                               if rows and all("coverage_reachable" in r for r in rows) else float("nan")),
         "kept_min": min(r["kept"] for r in rows), "kept_median": med([r["kept"] for r in rows]),
         "sampling_s_median": med([r["sampling_s"] for r in ok]),
         "pipeline_cpu_s_median": med([r["pipeline_cpu_s"] for r in ok]),
@@ -108,6 +143,7 @@ def main() -> None:
     ap.add_argument("--no-viewpoint", action="store_true", help="table-aware, but without the camera centre")
     ap.add_argument("--infer", type=int, default=0, help="also time `tog infer` on this many captures (cpu preset)")
     ap.add_argument("--checkpoint", default=None, help="run folder of the model --infer uses (default: the default model)")
+    ap.add_argument("--no-ceiling", action="store_true", help="skip the reachability search (the coverage ceiling)")
     ap.add_argument("-o", "--out", default=None)
     args = ap.parse_args()
     changes = {k: tuple(v) if isinstance(v, list) else v for k, v in json.loads(args.config).items()}
@@ -115,26 +151,44 @@ def main() -> None:
     names = args.objects.split(",")
     rows, per_object = [], {}
     load_avg = os.getloadavg()[0]
+    ceilings = {}
     print(f"{'object':<26} {'found':>5} {'good':>6} {'kept good':>9} {'coverage':>8} {'kept min':>8} "
-          f"{'sampling s':>10} {'cpu s':>6}", flush=True)
+          f"{'sampling s':>10} {'cpu s':>6} {'unreachable':>11} {'cov. reachable':>14}", flush=True)
     for name in names:
         obj = load(name)
         checker = SceneChecker(obj)
-        obj_rows = [run_capture(name, obj, checker, p, args, config) for p in range(args.poses)]
+        ceiling = None if args.no_ceiling else object_ceiling(obj, checker, args)
+        obj_rows = [run_capture(name, obj, checker, p, args, config, ceiling) for p in range(args.poses)]
+        if ceiling is not None:
+            add_reachable_coverage(obj_rows, ceiling)
+            ceilings[name] = {k: v for k, v in ceiling.items() if k != "object_pose"}
         rows += obj_rows
         s = per_object[name] = summarise(obj_rows)
+        if ceiling is not None:
+            s["parts"], s["unreachable"], s["search_missed"] = len(ceiling["parts"]), ceiling["unreachable"], ceiling["search_missed"]
+        unreach = "" if ceiling is None else f"{len(ceiling['unreachable'])} of {len(ceiling['parts'])}"
         print(f"{name:<26} {s['found_median']:5.0f} {s['good']:6.1%} {s['kept_good']:9.1%} {s['coverage']:8.2f} "
-              f"{s['kept_min']:8d} {s['sampling_s_median']:10.2f} {s['pipeline_cpu_s_median']:6.2f}", flush=True)
+              f"{s['kept_min']:8d} {s['sampling_s_median']:10.2f} {s['pipeline_cpu_s_median']:6.2f} {unreach:>11} "
+              f"{s['coverage_reachable']:14.2f}", flush=True)
     pooled = summarise(rows)
+    n_unreach = sum(len(c["unreachable"]) for c in ceilings.values())
+    n_parts = sum(len(c["parts"]) for c in ceilings.values())
+    unreach = f"{n_unreach} of {n_parts}" if ceilings else ""
     print(f"{'all':<26} {pooled['found_median']:5.0f} {pooled['good']:6.1%} {pooled['kept_good']:9.1%} "
           f"{pooled['coverage']:8.2f} {pooled['kept_min']:8d} {pooled['sampling_s_median']:10.2f} "
-          f"{pooled['pipeline_cpu_s_median']:6.2f}")
+          f"{pooled['pipeline_cpu_s_median']:6.2f} {unreach:>11} {pooled['coverage_reachable']:14.2f}")
+    if ceilings:
+        print("unreachable parts (no good grasp found by the search): "
+              + ("; ".join(f"{n}: {', '.join(c['unreachable'])}" for n, c in ceilings.items() if c["unreachable"]) or "none")
+              + "; search missed (covered by the sampler, not found by the search): "
+              + ("; ".join(f"{n}: {', '.join(c['search_missed'])}" for n, c in ceilings.items() if c["search_missed"]) or "none"))
     print(f"machine: {os.cpu_count()} cores, load average {load_avg:.1f} at start, {os.getloadavg()[0]:.1f} at the end")
     misses = [f"{n}: coverage {s['coverage']:.2f}" for n, s in per_object.items() if s["coverage"] < TARGETS["coverage"]]
     misses += [f"{n}: good {s['good']:.1%}" for n, s in per_object.items() if s["good"] < TARGETS["good"]]
     misses += [f"{n}: {s['kept_min']} kept" for n, s in per_object.items() if s["kept_min"] < TARGETS["kept"]]
     print("objects below a target: " + ("; ".join(misses) or "none"))
     doc = {"args": vars(args), "per_object": per_object, "pooled": pooled, "rows": rows, "targets": TARGETS,
+           "ceiling": ceilings,
            "load_average": [load_avg, os.getloadavg()[0]]}
     if args.out:
         with open(args.out, "w") as fh:
