@@ -35,6 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from grasp.geometry import invert_poses
+from grasp.sampler.seeds import farthest_point_order
 
 __all__ = ["PartReach", "part_reachability", "contact_pairs", "hands_about", "same_resting"]
 
@@ -57,18 +58,6 @@ class PartReach:
     candidates: int
     filtered: int
     checked: int
-
-
-def _farthest(points: np.ndarray, k: int, rng) -> np.ndarray:
-    """Ids of ``k`` of ``points`` ``(N, D)`` by farthest point sampling from a random start."""
-    k = min(k, len(points))
-    out = np.empty(k, np.int64)
-    out[0] = rng.integers(len(points))
-    d = np.linalg.norm(points - points[out[0]], axis=1)
-    for i in range(1, k):
-        out[i] = int(np.argmax(d))
-        d = np.minimum(d, np.linalg.norm(points - points[out[i]], axis=1))
-    return out
 
 
 def contact_pairs(scene, points: np.ndarray, normals: np.ndarray, opening: float, cos_mu: float, layers: int = 2):
@@ -179,7 +168,8 @@ def part_reachability(checker, object_pose: np.ndarray, n_points: int = 1000, n_
             continue
         pool = on if len(on) <= 20000 else rng.choice(on, 20000, replace=False)
         # farthest first in position and normal: the rare directions (a plate's edge) get contacts too
-        pick = pool[_farthest(np.concatenate([mesh.points[pool], normal_weight * mesh.normals[pool]], 1), n_points, rng)]
+        feats = np.concatenate([mesh.points[pool], normal_weight * mesh.normals[pool]], 1)  # (P, 6)
+        pick = pool[farthest_point_order(feats, n_points, start=int(rng.integers(len(feats))))]
         c, c_opp, y = contact_pairs(scene, mesh.points[pick], mesh.normals[pick], hand.opening, mesh.cos_mu)
         local = hands_about(c, c_opp, y, n_angles)  # mesh frame
         n_cand = len(local)
