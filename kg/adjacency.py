@@ -47,9 +47,11 @@ class Adjacency:
     edge_score: np.ndarray
     variant: str
     _index: dict = field(default_factory=dict, repr=False, compare=False)
+    _types: dict = field(default_factory=dict, init=False, repr=False, compare=False)  # node type -> names, on use
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "_index", {n: i for i, n in enumerate(self.names)})
+        object.__setattr__(self, "_types", {})
 
     @property
     def num_nodes(self) -> int:
@@ -64,8 +66,19 @@ class Adjacency:
         return self._index[name]
 
     def nodes_of_type(self, node_type: str) -> list[str]:
-        t = NODE_TYPES.index(node_type)
-        return [n for n, k in zip(self.names, self.node_type) if k == t]
+        return list(self._of_type(node_type))
+
+    def index_of_type(self, name: str, node_type: str) -> int | None:
+        """Position of node ``name`` if the variant holds it with type ``node_type``, else None."""
+        i = self._index.get(name)
+        return i if i is not None and int(self.node_type[i]) == NODE_TYPES.index(node_type) else None
+
+    def _of_type(self, node_type: str) -> tuple[str, ...]:
+        """The names of one type, computed once per type (a trainer resolves every batch's nodes)."""
+        if node_type not in self._types:
+            t = NODE_TYPES.index(node_type)
+            self._types[node_type] = tuple(n for n, k in zip(self.names, self.node_type) if k == t)
+        return self._types[node_type]
 
     @property
     def digest(self) -> str:

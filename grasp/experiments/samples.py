@@ -136,7 +136,8 @@ class Inputs:
                 pts.append(torch.zeros(1, 1, 4))
                 continue
             p = encode_for(self.enc_cfg, self.cloud(it.obj), self.grasp(it.obj, it.grasp_id), sd,
-                           crop=self.crop(it.obj, it.grasp_id), frame=self.frame(it.obj))  # (1, n, C)
+                           crop=self.crop(it.obj, it.grasp_id), frame=self.frame(it.obj),
+                           checked=True)  # (1, n, C); the cloud: TaskGraspData.cloud checks it once
             if augment:
                 p = augment_for(self.enc_cfg, p, AUGMENTATIONS[self.model.cfg.augment], sd + 1)
             if self.model.cfg.pose_features:  # after the augmentation: pose features are not points

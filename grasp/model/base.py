@@ -115,9 +115,10 @@ class GraspModel(nn.Module):
     def resolve(self, name: str, node_type: str) -> int:
         """Node index of a task / object class given by node name (``mug.n.04``) or unique label."""
         adj = self._adjacency
+        i = adj.index_of_type(name, node_type)
+        if i is not None:
+            return i
         allowed = adj.nodes_of_type(node_type)
-        if name in set(allowed):
-            return adj.index(name)
         by_label = [n for n in allowed if adj.labels[adj.index(n)].lower() == str(name).lower()]
         if len(by_label) == 1:
             return adj.index(by_label[0])

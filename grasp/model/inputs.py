@@ -259,7 +259,8 @@ CONTEXTS = ("gripper", "principal", "upright", "object")  # EncoderConfig.contex
 
 def encode_gripper(cloud, grasps, n_points: int = 256, n_local: int = 128, scale: float = 0.25,
                    seed: int | torch.Generator | None = 0, crop: torch.Tensor | None = None,
-                   context: str = "gripper", frame: tuple[torch.Tensor, torch.Tensor] | None = None) -> torch.Tensor:
+                   context: str = "gripper", frame: tuple[torch.Tensor, torch.Tensor] | None = None,
+                   checked: bool = False) -> torch.Tensor:
     """The object cloud expressed in each grasp's own frame: a local crop plus global context.
 
     For each grasp: ``n_local`` object points nearest to the grasp centre (the closing region and
@@ -270,15 +271,18 @@ def encode_gripper(cloud, grasps, n_points: int = 256, n_local: int = 128, scale
     :func:`gripper_crop` of these grasps when already computed. ``context="principal"``: the global
     points and the 7 gripper control points (last channel 2) are expressed in the object's
     principal-axis frame instead (axes by decreasing variance, signs by the third moment; pose
-    invariant as well), which tells directly where along the object the hand is.
+    invariant as well), which tells directly where along the object the hand is. ``checked``:
+    ``cloud`` is a float32 tensor the caller has validated already (a trainer encodes each object's
+    cloud for every one of its grasps; the result is the same).
 
     Shapes:
         cloud: (N, 3+), grasps: (4, 4) or (M, 4, 4) -> (M, n_points, 5)
     """
     from grasp.geometry import DEFAULT_HAND
 
-    cloud = _as_tensor(cloud, "cloud", ndim=(2,))
-    if cloud.shape[1] < 3 or cloud.shape[0] == 0:
+    if not checked:
+        cloud = _as_tensor(cloud, "cloud", ndim=(2,))
+    if cloud.dim() != 2 or cloud.shape[1] < 3 or cloud.shape[0] == 0:
         raise InputError(f"cloud must be (N, 3+) with N > 0, got shape {tuple(cloud.shape)}")
     grasps = _as_tensor(grasps, "grasps", last=(4, 4), ndim=(2, 3))
     if grasps.dim() == 2:
@@ -350,13 +354,15 @@ AUGMENTATIONS = {
 }
 
 
-def encode_for(enc_cfg, cloud, grasps, seed: int | torch.Generator | None = 0, crop=None, frame=None) -> torch.Tensor:
+def encode_for(enc_cfg, cloud, grasps, seed: int | torch.Generator | None = 0, crop=None, frame=None,
+               checked: bool = False) -> torch.Tensor:
     """The model input of an encoder configuration (``enc_cfg.frame``): (M, N, 3 + in_features).
     ``crop`` / ``frame``: the grasps' :func:`gripper_crop` and the cloud's :func:`principal_axes`
-    when already computed (gripper-frame encodings; the result is the same)."""
+    when already computed; ``checked``: the cloud is a validated float32 tensor (gripper-frame
+    encodings; the result is the same)."""
     if enc_cfg.frame == "gripper":
         return encode_gripper(cloud, grasps, enc_cfg.num_points, enc_cfg.local_points, enc_cfg.frame_scale, seed,
-                              crop, enc_cfg.context, frame)
+                              crop, enc_cfg.context, frame, checked)
     return encode(cloud, grasps, enc_cfg.num_points, seed).points
 
 

@@ -26,6 +26,22 @@ def test_adjacency_from_records_equals_the_graphs(shipped):
     assert NODE_TYPES == tuple(VOCAB_TYPES) and RELATIONS == tuple(VOCAB_RELATIONS)
 
 
+def test_nodes_by_type_and_name(shipped):
+    from dataclasses import replace
+
+    a = adjacency(shipped, "tasks+wordnet")
+    tasks = a.nodes_of_type("task")
+    assert tasks == [n for n, k in zip(a.names, a.node_type) if NODE_TYPES[k] == "task"] and "pour" in tasks
+    tasks.append("not a task")  # a copy: the cached names stay as they are
+    assert "not a task" not in a.nodes_of_type("task")
+    assert a.index_of_type("pour", "task") == a.index("pour") and a.names[a.index_of_type("mug.n.04", "class")] == "mug.n.04"
+    assert a.index_of_type("pour", "class") is None and a.index_of_type("no such node", "task") is None
+    last = NODE_TYPES[int(a.node_type[-1])]
+    assert a.nodes_of_type(last)[-1] == a.names[-1]  # fills a's cache of that type
+    b = replace(a, names=a.names[:-1] + ("renamed",), labels=a.labels)  # a new graph: its own cache
+    assert b.nodes_of_type(last)[-1] == "renamed" and b.index_of_type("renamed", last) == len(a.names) - 1
+
+
 def test_networkx_view_round_trips(shipped):
     from kg.networkx_view import from_networkx, to_networkx
 

@@ -38,6 +38,7 @@ def test_encoding_shapes_and_kinds(cloud, grasps):
     kinds = p[0, :, -1]
     assert int((kinds == 1).sum()) == enc.local_points and int((kinds == 2).sum()) == 7
     assert torch.equal(p, encode_for(enc, cloud, grasps, seed=0))  # seeded
+    assert torch.equal(p, encode_for(enc, cloud, grasps, seed=0, checked=True))  # a trainer's checked cloud
     a = augment_for(enc, p, AUGMENTATIONS["mild"], seed=3)
     assert a.shape == p.shape and torch.equal(a[..., 3:], p[..., 3:]) and not torch.equal(a, p)
 
