@@ -90,10 +90,18 @@ def write_splits(data: TaskGraspData, kind: str, folds: int = 4, seed: int = 0) 
 
 
 def read_splits(data: TaskGraspData, kind: str, stage1_negatives: bool = True) -> list[dict[str, list[Sample]]]:
-    """Read ``splits_final/<kind>/*``; Stage-1 negatives join train/val by their category."""
+    """Read ``splits_final/<kind>/*``; Stage-1 negatives join train/val by their category. Parsed
+    once per loaded dataset while the files are unchanged (their sizes and times are checked);
+    every call returns new lists."""
     base = data.root / "splits_final" / SPLIT_KINDS[kind]
     if not base.is_dir():
         raise DataFormatError(f"{data.root}: no splits_final/{SPLIT_KINDS[kind]} (write them with `tog data split`)")
+    stamp = tuple((str(p), p.stat().st_mtime_ns, p.stat().st_size) for p in sorted(base.glob("*/*_split.txt")))
+    folds = data.memo(("splits", kind, stage1_negatives, stamp), lambda: _read_splits(data, base, kind, stage1_negatives))
+    return [{name: list(samples) for name, samples in split.items()} for split in folds]
+
+
+def _read_splits(data: TaskGraspData, base, kind: str, stage1_negatives: bool) -> list[dict[str, list[Sample]]]:
     tasks = set(data.tasks)
     out = []
     for fold_dir in sorted((p for p in base.iterdir() if p.name.isdigit()), key=lambda p: int(p.name)):

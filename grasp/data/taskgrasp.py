@@ -114,6 +114,16 @@ class TaskGraspData:
     stage2: dict[tuple[str, int, str], int]  # (object, grasp id, task) -> stage-2 label
     tasks: tuple[str, ...]
     _clouds: dict = field(default_factory=dict, repr=False)
+    _grasps: dict = field(default_factory=dict, repr=False)  # (object, grasp id) -> (4, 4), read once
+    _memo: dict = field(default_factory=dict, repr=False)  # see memo()
+
+    def memo(self, key, compute):
+        """``compute()``, computed once per ``key`` for this loaded dataset (a study's worker runs
+        many models on one dataset: splits, frames and crops depend on the data only). The value is
+        shared: callers must not change it."""
+        if key not in self._memo:
+            self._memo[key] = compute()
+        return self._memo[key]
 
     @property
     def objects(self) -> list[str]:
@@ -141,14 +151,16 @@ class TaskGraspData:
         return self._clouds[obj]
 
     def grasp(self, obj: str, gid: int) -> np.ndarray:
-        """``(4, 4) float`` pose of grasp ``gid`` in the mean-centred object frame."""
-        path = self.root / "scans" / obj / "grasps" / str(gid) / "grasp.npy"
-        if not path.is_file():
-            raise DataFormatError(f"object {obj}: missing grasp file {path}")
-        g = _load_array(path)
-        if g.shape != (4, 4):
-            raise DataFormatError(f"{path}: expected a (4, 4) pose, got {g.shape}")
-        return g.astype(np.float64)
+        """``(4, 4) float`` pose of grasp ``gid`` in the mean-centred object frame (a new array)."""
+        if (obj, gid) not in self._grasps:
+            path = self.root / "scans" / obj / "grasps" / str(gid) / "grasp.npy"
+            if not path.is_file():
+                raise DataFormatError(f"object {obj}: missing grasp file {path}")
+            g = _load_array(path)
+            if g.shape != (4, 4):
+                raise DataFormatError(f"{path}: expected a (4, 4) pose, got {g.shape}")
+            self._grasps[(obj, gid)] = g.astype(np.float64)
+        return self._grasps[(obj, gid)].copy()
 
     def grasps(self, obj: str) -> np.ndarray:
         """``(G, 4, 4)`` annotated grasps of an object, by id."""

@@ -74,7 +74,8 @@ class Inputs:
         if obj not in self._frames:
             from grasp.model.inputs import context_frame
 
-            self._frames[obj] = context_frame(self.cloud(obj), self.enc_cfg.context)
+            ctx = self.enc_cfg.context
+            self._frames[obj] = self.data.memo(("frame", obj, ctx), lambda: context_frame(self.cloud(obj), ctx))
         return self._frames[obj]
 
     def crop(self, obj: str, gid: int):
@@ -86,8 +87,13 @@ class Inputs:
             from grasp.model.inputs import gripper_crop
 
             ids = self.data.grasp_ids[obj]
-            poses = torch.as_tensor(np.stack([self.grasp(obj, i) for i in ids]), dtype=torch.float32)
-            for i, c in zip(ids, gripper_crop(self.cloud(obj), poses, self.enc_cfg.local_points)):
+            k = self.enc_cfg.local_points
+
+            def crops():
+                poses = torch.as_tensor(np.stack([self.grasp(obj, i) for i in ids]), dtype=torch.float32)
+                return gripper_crop(self.cloud(obj), poses, k)  # (G, k, 3)
+
+            for i, c in zip(ids, self.data.memo(("crops", obj, k), crops)):
                 self._crops[(obj, i)] = c.unsqueeze(0)
         return self._crops[(obj, gid)]
 

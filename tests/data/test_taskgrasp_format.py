@@ -102,3 +102,21 @@ def test_randolph_kappa():
     # 4 items, 3 raters: two unanimous, two split 2-1 -> P_o = (1 + 1 + 1/3 + 1/3) / 4 = 2/3
     assert randolph_kappa(np.array([3, 0, 2, 1]), 3) == pytest.approx((2 / 3 - 0.5) / 0.5)
     assert randolph_kappa(np.array([3, 3, 0]), 3) == pytest.approx(1.0)
+
+
+def test_splits_and_grasps_are_read_once_and_handed_out_as_copies(mini):
+    """A study's worker runs many models on one loaded dataset: the split files are parsed once
+    while they are unchanged, and callers get their own lists and arrays."""
+    d = taskgrasp.load(mini)
+    splits.write_splits(d, "instance", folds=4, seed=3)
+    first = splits.read_splits(d, "instance")
+    first[0]["train"].clear()  # a caller's change stays its own
+    again = splits.read_splits(d, "instance")
+    base = d.root / "splits_final" / "i"
+    assert again[0]["train"] and again == splits._read_splits(d, base, "instance", True)
+    splits.write_splits(d, "instance", folds=4, seed=4)  # new files: read anew
+    new = splits.read_splits(d, "instance")
+    assert new == splits._read_splits(d, base, "instance", True) and new != again
+    g = d.grasp("001_mug", 0)
+    g[:] = 0
+    assert not np.all(d.grasp("001_mug", 0) == 0)
