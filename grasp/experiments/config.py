@@ -27,7 +27,8 @@ class RunConfig:
     fold: int = 0  # which of the 4 folds is tested
     preset: str = "fast"  # model recipe: fast | cpu | paper | tiny (grasp.model.config)
     seed: int = 0  # seeds initialisation, sample order, augmentation and resampling
-    epochs: int = 5  # passes over the (sub-sampled) training set; the cap when early stopping
+    epochs: int = 10  # passes over the (sub-sampled) training set; the cap when early stopping (at 5, every
+    #   held-out-instance run of the default study still improved in its 5th epoch)
     batch_size: int = 32  # global batch, split evenly over distributed processes
     train_samples: int | None = 1000  # annotated grasps drawn per epoch, each with all its labelled tasks; None = all
     tasks_per_grasp: int | None = None  # training pairs drawn per grasp and step (None: all its labelled tasks)
