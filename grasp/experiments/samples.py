@@ -54,7 +54,6 @@ class Inputs:
 
             self.enc_cfg = replace(self.enc_cfg, num_points=n_points)
         self.n_points = self.enc_cfg.num_points
-        self._grasps: dict[str, dict[int, np.ndarray]] = {}
         self._clouds: dict[str, torch.Tensor] = {}  # obj -> (N, 3) float32
         self._frames: dict[str, tuple[torch.Tensor, torch.Tensor]] = {}  # obj -> principal (mean, axes)
         self._crops: dict[tuple[str, int], torch.Tensor] = {}  # gripper frame: (obj, grasp) -> (1, n_local, 3)
@@ -109,9 +108,7 @@ class Inputs:
         return self._pose[(obj, gid)]
 
     def grasp(self, obj: str, gid: int) -> np.ndarray:
-        if obj not in self._grasps:
-            self._grasps[obj] = dict(zip(self.data.grasp_ids[obj], self.data.grasps(obj)))
-        return self._grasps[obj][gid]
+        return self.data.grasp(obj, gid)  # read once by the dataset
 
     def batch(self, items: list[GraspItem], seeds: list[int], augment: bool, tasks_per_grasp: int | None = None):
         """``points (G, n+7, 4)``, ``group (B,)``, ``task_idx (B,)``, ``class_idx (B,)``, ``labels (B,)``
