@@ -64,8 +64,10 @@ def tabletop_candidates(cloud: np.ndarray, *, n_candidates: int = 600, n_kept: i
     from grasp import scene
     from grasp.errors import NoGraspsError
     from grasp.sampler import sample_grasps, select
+    from grasp.heap import keep_freed_memory
     from grasp.sampler.coverage import select_covering
 
+    keep_freed_memory()  # the sampler's large temporary arrays reuse freed heap memory (grasp.heap)
     t, warnings = {}, []
     t0 = time.perf_counter()
     keep_above = KEEP_ABOVE if table_aware else None

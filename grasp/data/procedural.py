@@ -37,6 +37,7 @@ import numpy as np
 from grasp import hold
 from grasp.data import annotate, rules
 from grasp.data.taskgrasp import TaskGraspData
+from grasp.heap import keep_freed_memory
 from kg.files import atomic_write, cache_dir
 
 VERSION = 1
@@ -321,6 +322,7 @@ def make(out: str | Path | None = None, preset: str = "default", seed: int = 0, 
                            f"(digest {str(previous)[:16]}, now {digest[:16]}); remove it or build into another folder")
     else:
         atomic_write(claim, json.dumps({"digest": digest, "preset": preset, "seed": seed}, indent=2))
+    keep_freed_memory()  # the sampler's large temporary arrays reuse freed heap (grasp.heap); workers inherit it
     plan = object_plan(p, seed)
     records = {o.name: r for o in plan if (r := _done(out, o.name)) is not None}
     todo = [(o, str(out), p.candidates, p.views) for o in plan if o.name not in records]

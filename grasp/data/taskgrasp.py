@@ -157,8 +157,8 @@ class TaskGraspData:
             if not path.is_file():
                 raise DataFormatError(f"object {obj}: missing grasp file {path}")
             g = _load_array(path)
-            if g.shape != (4, 4):
-                raise DataFormatError(f"{path}: expected a (4, 4) pose, got {g.shape}")
+            if g.shape != (4, 4) or not np.isfinite(g).all():
+                raise DataFormatError(f"{path}: expected a finite (4, 4) pose, got {g.shape}")
             self._grasps[(obj, gid)] = g.astype(np.float64)
         return self._grasps[(obj, gid)].copy()
 

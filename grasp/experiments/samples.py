@@ -133,21 +133,36 @@ class Inputs:
         (see :meth:`grasp.model.base.GraspModel.shape`)."""
         from grasp.model.inputs import AUGMENTATIONS, augment_for, encode_for
 
-        pts = []
-        for it, sd in zip(items, seeds):
-            if not self.model.reads_points:  # scores ignore the shape (Random): skip the encoding
-                pts.append(torch.zeros(1, 1, 4))
-                continue
-            p = encode_for(self.enc_cfg, self.cloud(it.obj), self.grasp(it.obj, it.grasp_id), sd,
-                           crop=self.crop(it.obj, it.grasp_id), frame=self.frame(it.obj),
-                           checked=True)  # (1, n, C); the cloud: TaskGraspData.cloud checks it once
-            if augment:
-                p = augment_for(self.enc_cfg, p, AUGMENTATIONS[self.model.cfg.augment], sd + 1)
-            if self.model.cfg.pose_features:  # after the augmentation: pose features are not points
-                f = self.pose_features(it.obj, it.grasp_id)  # (1, F)
-                p = torch.cat([p, f[:, None, :].expand(-1, p.shape[1], -1)], dim=-1)
-            pts.append(p)
+        if not self.model.reads_points:  # scores ignore the shape (Random): skip the encoding
+            return [torch.zeros(1, 1, 4) for _ in items]
+        aug = AUGMENTATIONS[self.model.cfg.augment]
+        if self.enc_cfg.frame == "gripper" and items:  # the whole batch at once (the same bytes as item by item)
+            pts = self._encode_gripper(items, seeds, augment, aug)
+        else:
+            pts = []
+            for it, sd in zip(items, seeds):
+                p = encode_for(self.enc_cfg, self.cloud(it.obj), self.grasp(it.obj, it.grasp_id), sd,
+                               checked=True)  # (1, n, C); the cloud: TaskGraspData.cloud checks it once
+                pts.append(augment_for(self.enc_cfg, p, aug, sd + 1) if augment else p)
+        if self.model.cfg.pose_features:  # after the augmentation: pose features are not points
+            pts = [torch.cat([p, self.pose_features(it.obj, it.grasp_id)[:, None, :].expand(-1, p.shape[1], -1)], dim=-1)
+                   for p, it in zip(pts, items)]  # (1, n, C + F)
         return pts
+
+    def _encode_gripper(self, items: list[GraspItem], seeds: list[int], augment: bool, aug) -> list[torch.Tensor]:
+        """:meth:`_encode` of a gripper-frame encoding: :func:`grasp.model.inputs.encode_gripper_batch`
+        (and ``augment_gripper_batch``), whose rows equal the item-by-item encodings."""
+        from grasp.model.inputs import augment_gripper_batch, encode_gripper_batch
+
+        e = self.enc_cfg
+        poses = torch.as_tensor(np.stack([self.grasp(it.obj, it.grasp_id) for it in items]), dtype=torch.float32)
+        crops = torch.cat([self.crop(it.obj, it.grasp_id) for it in items]) if e.local_points else None
+        frames = [self.frame(it.obj) for it in items] if e.context != "gripper" else None
+        pts = encode_gripper_batch([self.cloud(it.obj) for it in items], poses, seeds, e.num_points, e.local_points,
+                                   e.frame_scale, crops, frames)  # (B, n, 5)
+        if augment:
+            pts = augment_gripper_batch(pts, aug, [sd + 1 for sd in seeds])
+        return list(pts.split(1))
 
 
 def _subset(item: GraspItem, k: int, seed: int) -> GraspItem:

@@ -86,13 +86,13 @@ def run_study(study: StudyConfig, out: str | Path, *, progress: bool = True, job
             bar.update()
     else:
         import multiprocessing
-        from concurrent.futures import FIRST_EXCEPTION, ProcessPoolExecutor, wait
+        from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
         # spawn, not fork: a forked child inherits the parent's OpenMP thread pool in a broken state
         with ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
             pending = {pool.submit(_run_in_worker, cfg, str(out / "runs" / cfg.name), study.run.data) for cfg in todo}
             while pending:
-                done, pending = wait(pending, return_when=FIRST_EXCEPTION)
+                done, pending = wait(pending, return_when=FIRST_COMPLETED)  # the bar moves with every run
                 for f in done:
                     if f.exception() is not None:
                         for p in pending:

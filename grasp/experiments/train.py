@@ -22,8 +22,10 @@ import time
 from pathlib import Path
 
 import torch
+import torch.utils.deterministic
 
 from grasp import hold
+from grasp.heap import keep_freed_memory
 from grasp.data.taskgrasp import Sample, TaskGraspData
 from grasp.experiments import distributed
 from grasp.experiments.checkpoint import CHECKPOINT, build, load_checkpoint, save_checkpoint
@@ -120,12 +122,18 @@ def run(cfg: RunConfig, out: str | Path, *, progress: bool = True, data: TaskGra
 
     cfg.validate()
     out = Path(out)
+    keep_freed_memory()  # each step reuses the last one's memory instead of page-faulting afresh (grasp.heap)
     world = distributed.init()
     threads, deterministic = torch.get_num_threads(), torch.are_deterministic_algorithms_enabled()
+    fill = torch.utils.deterministic.fill_uninitialized_memory
     # the same numbers on any machine: a fixed thread count (reductions are split per thread) and
     # deterministic kernels (some multi-threaded CPU kernels add in a racing order otherwise)
     torch.set_num_threads(cfg.threads)
     torch.use_deterministic_algorithms(True, warn_only=True)
+    # ... but no NaN-filling of every new tensor (a debugging aid of deterministic mode that costs a
+    # tenth of a training step; nothing here reads memory it has not written, tests/experiments check
+    # that two runs agree byte for byte)
+    torch.utils.deterministic.fill_uninitialized_memory = False
     try:
         out.mkdir(parents=True, exist_ok=True)
         cfg_path = out / CONFIG
@@ -190,6 +198,7 @@ def run(cfg: RunConfig, out: str | Path, *, progress: bool = True, data: TaskGra
     finally:
         torch.set_num_threads(threads)
         torch.use_deterministic_algorithms(deterministic)
+        torch.utils.deterministic.fill_uninitialized_memory = fill
         distributed.finish(world)
 
 

@@ -278,8 +278,6 @@ def encode_gripper(cloud, grasps, n_points: int = 256, n_local: int = 128, scale
     Shapes:
         cloud: (N, 3+), grasps: (4, 4) or (M, 4, 4) -> (M, n_points, 5)
     """
-    from grasp.geometry import DEFAULT_HAND
-
     if not checked:
         cloud = _as_tensor(cloud, "cloud", ndim=(2,))
     if cloud.dim() != 2 or cloud.shape[1] < 3 or cloud.shape[0] == 0:
@@ -291,31 +289,84 @@ def encode_gripper(cloud, grasps, n_points: int = 256, n_local: int = 128, scale
         raise InputError("no grasps given")
     if not 0 <= n_local <= n_points:
         raise InputError(f"n_local must be in [0, n_points], got {n_local} of {n_points}")
-    g = make_generator(seed)
-    xyz = cloud[:, :3]
-    rot, trans = grasps[:, :3, :3], grasps[:, :3, 3]  # (M, 3, 3), (M, 3)
-    glob = resample(xyz, n_points - n_local, g)  # (n_g, 3) shared by the M grasps
-    M = grasps.shape[0]
-    if context != "gripper" and context in CONTEXTS:
-        mean, axes = context_frame(xyz, context) if frame is None else frame  # (3,), (3, 3)
-        gp = gripper_points(grasps)  # (M, 7, 3)
-        parts = [((glob - mean) @ axes).unsqueeze(0).expand(M, -1, -1), (gp - mean) @ axes]
-        flags = [torch.zeros(M, glob.shape[0]), torch.full((M, gp.shape[1]), 2.0)]
-    elif context == "gripper":
-        parts = [(glob.unsqueeze(0) - trans[:, None]) @ rot]  # (M, n_g, 3) gripper frame
-        flags = [torch.zeros(M, glob.shape[0])]
-    else:
+    if context not in CONTEXTS:
         raise InputError(f"context must be one of {', '.join(CONTEXTS)}, not {context!r}")
-    if n_local:
-        parts.append(gripper_crop(xyz, grasps, n_local) if crop is None else crop)
-        flags.append(torch.ones(grasps.shape[0], n_local))
+    xyz = cloud[:, :3]
+    M = grasps.shape[0]
+    glob = resample(xyz, n_points - n_local, make_generator(seed))  # (n_g, 3) shared by the M grasps
+    if context != "gripper":
+        mean, axes = context_frame(xyz, context) if frame is None else frame  # (3,), (3, 3)
+        ctx = torch.cat([((glob - mean) @ axes).unsqueeze(0).expand(M, -1, -1),
+                         (gripper_points(grasps) - mean) @ axes], dim=1)  # (M, n_g + 7, 3)
+    else:
+        ctx = (glob.unsqueeze(0) - grasps[:, None, :3, 3]) @ grasps[:, :3, :3]  # (M, n_g, 3) gripper frame
+    if n_local and crop is None:
+        crop = gripper_crop(xyz, grasps, n_local)
+    return _gripper_inputs(ctx, context != "gripper", crop if n_local else None, scale)
+
+
+def encode_gripper_batch(clouds: list[torch.Tensor], grasps: torch.Tensor, seeds: list[int], n_points: int,
+                         n_local: int, scale: float, crops: torch.Tensor | None,
+                         frames: list[tuple[torch.Tensor, torch.Tensor]] | None) -> torch.Tensor:
+    """Row ``i`` equals ``encode_gripper(clouds[i], grasps[i], ..., seed=seeds[i], crop=crops[i:i+1],
+    frame=frames[i], checked=True)`` (byte for byte), for B grasps of possibly different objects in
+    one pass: a trainer's batch. Only the resampling and the context frame's product run per grasp.
+
+    Args:
+        clouds: B validated float32 ``(N_i, 3)`` clouds (one object's tensor may repeat).
+        grasps: ``(B, 4, 4)`` float32 poses; crops: ``(B, n_local, 3)`` their :func:`gripper_crop`
+            (None when ``n_local == 0``); frames: per grasp its cloud's context frame ``(mean (3,),
+            axes (3, 3))`` (None: the gripper context).
+
+    Shapes:
+        -> (B, n_points, 5)
+    """
+    globs = [resample(c, n_points - n_local, make_generator(sd)) for c, sd in zip(clouds, seeds)]  # B x (n_g, 3)
+    if frames is not None:  # per grasp, the very products encode_gripper computes (a batched one rounds differently)
+        ctx = torch.stack([torch.cat([(gl - mean) @ axes, (gripper_points(grasps[i:i + 1])[0] - mean) @ axes])
+                           for i, (gl, (mean, axes)) in enumerate(zip(globs, frames))])  # (B, n_g + 7, 3)
+    else:
+        ctx = (torch.stack(globs) - grasps[:, None, :3, 3]) @ grasps[:, :3, :3]  # (B, n_g, 3)
+    return _gripper_inputs(ctx, frames is not None, crops if n_local else None, scale)
+
+
+def _gripper_inputs(ctx: torch.Tensor, framed: bool, crop: torch.Tensor | None, scale: float) -> torch.Tensor:
+    """The channels of :func:`encode_gripper` from each grasp's context points (its drawn global
+    points, then with ``framed`` the 7 gripper points, in the context frame) and local crop.
+
+    Shapes:
+        ctx: (M, n_g (+ 7), 3), crop: (M, n_local, 3) -> (M, n_g (+ 7) + n_local, 5)
+    """
+    from grasp.geometry import DEFAULT_HAND
+
+    M, n_c = ctx.shape[:2]
+    n_g = n_c - NUM_GRIPPER_POINTS if framed else n_c
+    flags = [torch.zeros(M, n_g)] + ([torch.full((M, NUM_GRIPPER_POINTS), 2.0)] if framed else [])
+    parts = [ctx]
+    if crop is not None:
+        parts.append(crop)
+        flags.append(torch.ones(M, crop.shape[1]))
     local = torch.cat(parts, dim=1)  # (M, n, 3) metres, gripper frame
+    kind = torch.cat(flags, dim=1)  # (M, n) 0 global, 1 crop, 2 gripper points
     region = DEFAULT_HAND.closing_region()
     lo, hi = torch.tensor(region.lo, dtype=local.dtype), torch.tensor(region.hi, dtype=local.dtype)
     inside = ((local >= lo) & (local <= hi)).all(dim=-1).float()  # (M, n)
-    if context != "gripper":
-        inside = inside * (torch.cat(flags, dim=1) == 1)  # only the crop is in the gripper frame
-    return torch.cat([local / scale, inside.unsqueeze(-1), torch.cat(flags, dim=1).unsqueeze(-1)], dim=-1)
+    if framed:
+        inside = inside * (kind == 1)  # only the crop is in the gripper frame
+    return torch.cat([local / scale, inside.unsqueeze(-1), kind.unsqueeze(-1)], dim=-1)
+
+
+def _gripper_draws(B: int, N: int, aug: "Augmentation", g: torch.Generator) -> dict[str, torch.Tensor]:
+    """The random numbers :func:`augment_gripper` draws for B inputs of N points, in its order."""
+    d = {}
+    if aug.rotate != "none":
+        d["flip"] = torch.rand(B, generator=g)  # (B,)
+    if aug.jitter_sigma > 0:
+        d["noise"] = torch.randn(B, N, 3, generator=g)  # (B, N, 3)
+    if aug.dropout_max > 0:
+        d["ratio"] = torch.rand(B, 1, generator=g)  # (B, 1)
+        d["drop"] = torch.rand(B, N, generator=g)  # (B, N)
+    return d
 
 
 def augment_gripper(points: torch.Tensor, aug: "Augmentation", seed: int | torch.Generator | None = None) -> torch.Tensor:
@@ -325,22 +376,37 @@ def augment_gripper(points: torch.Tensor, aug: "Augmentation", seed: int | torch
     Shapes:
         points: (B, N, C) from :func:`encode_gripper` -> (B, N, C) new tensor
     """
-    g = make_generator(seed)
+    B, N, _ = points.shape
+    return _augment_gripper(points, aug, _gripper_draws(B, N, aug, make_generator(seed)))
+
+
+def augment_gripper_batch(points: torch.Tensor, aug: "Augmentation", seeds: list[int]) -> torch.Tensor:
+    """Row ``i`` equals ``augment_gripper(points[i:i+1], aug, seeds[i])``, in one pass.
+
+    Shapes:
+        points: (B, N, C) -> (B, N, C) new tensor
+    """
+    N = points.shape[1]
+    draws = [_gripper_draws(1, N, aug, make_generator(sd)) for sd in seeds]
+    return _augment_gripper(points, aug, {k: torch.cat([d[k] for d in draws]) for k in (draws[0] if draws else {})})
+
+
+def _augment_gripper(points: torch.Tensor, aug: "Augmentation", draws: dict[str, torch.Tensor]) -> torch.Tensor:
     B, N, _ = points.shape
     xyz, rest = points[..., :3], points[..., 3:]
     kind = rest[..., -1]  # (B, N) 0 global, 1 crop, 2 gripper points (principal context)
     gripper_frame = (kind == 1) | ~(kind == 2).any(dim=1, keepdim=True)  # (B, N) points in the grasp frame
-    if aug.rotate != "none":
-        flip = (torch.rand(B, generator=g) < 0.5).float().mul(2).sub(1)  # (B,) +-1
+    if "flip" in draws:
+        flip = (draws["flip"] < 0.5).float().mul(2).sub(1)  # (B,) +-1
         f = torch.stack([torch.ones(B), flip, flip], dim=-1).unsqueeze(1)  # (B, 1, 3)
         xyz = torch.where(gripper_frame.unsqueeze(-1), xyz * f, xyz)
-    if aug.jitter_sigma > 0:
-        noise = (torch.randn(B, N, 3, generator=g) * aug.jitter_sigma).clamp_(-aug.jitter_clip, aug.jitter_clip)
+    if "noise" in draws:
+        noise = (draws["noise"] * aug.jitter_sigma).clamp_(-aug.jitter_clip, aug.jitter_clip)
         xyz = xyz + noise * (kind != 2).unsqueeze(-1)
-    if aug.dropout_max > 0:
+    if "drop" in draws:
         glob = kind < 0.5  # (B, N) global points only
-        ratio = torch.rand(B, 1, generator=g) * aug.dropout_max
-        drop = (torch.rand(B, N, generator=g) < ratio) & glob
+        ratio = draws["ratio"] * aug.dropout_max
+        drop = (draws["drop"] < ratio) & glob
         first = glob.float().argmax(dim=1)
         keep = xyz[torch.arange(B), first].unsqueeze(1).expand(-1, N, -1)
         xyz = torch.where(drop.unsqueeze(-1), keep, xyz)

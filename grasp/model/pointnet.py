@@ -43,8 +43,8 @@ class PointNetEncoder(nn.Module):
         if self.split_pool:  # one max-pool per kind of point: global, crop (, gripper points)
             kind = points[..., -1].round()  # (B, N)
             blocks = _blocks(kind)
-            if blocks is not None:  # the encoder's layout, kinds in contiguous runs: pool slices (same result)
-                g = torch.cat([h[:, blocks[k]].amax(1) for k in range(self.pools)], dim=-1)  # (B, pools*C)
+            if blocks is not None:  # the encoder's layout, kinds in contiguous runs: pool the runs (same values)
+                g = torch.cat(_run_max(h, blocks, self.pools), dim=-1)  # (B, pools*C)
             else:
                 neg = torch.finfo(h.dtype).min
                 g = torch.cat([h.masked_fill((kind != k).unsqueeze(-1), neg).amax(1) for k in range(self.pools)],
@@ -52,6 +52,22 @@ class PointNetEncoder(nn.Module):
         else:
             g = h.amax(dim=1)  # (B, C)
         return self.out(self.drop(self.fc(g)))  # (B, out_dim)
+
+
+def _run_max(h: torch.Tensor, blocks: dict[int, slice], pools: int) -> list[torch.Tensor]:
+    """The max over each kind's run of points, kinds ``0 .. pools - 1``, from one ``split``.
+
+    The same values and gradients as ``h[:, blocks[k]].amax(1)`` (byte for byte), with a cheaper
+    backward: ``split`` hands each run its gradient as one part of a single ``cat``, where each
+    slice's backward writes into a zero-filled copy of the whole of ``h``.
+
+    Shapes:
+        h: (B, N, C) -> [(B, C)] * pools
+    """
+    runs = sorted(blocks.items(), key=lambda kv: kv[1].start)  # [(kind, slice)] in the order along N
+    parts = h.split([sl.stop - sl.start for _, sl in runs], dim=1)  # contiguous runs covering 0..N
+    pooled = {k: p.amax(dim=1) for (k, _), p in zip(runs, parts)}
+    return [pooled[k] for k in range(pools)]
 
 
 def _blocks(kind: torch.Tensor) -> dict[int, slice] | None:

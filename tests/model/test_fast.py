@@ -118,3 +118,55 @@ def test_an_unknown_context_is_one_error(cloud):
 
     with pytest.raises(InputError, match="context must be one of"):
         context_frame(cloud, "camera")
+
+
+@pytest.mark.parametrize("context", ["principal", "gripper", "upright"])
+@pytest.mark.parametrize("n_local", [128, 0])
+def test_a_batch_of_several_objects_encodes_and_augments_as_each_grasp_alone(context, n_local):
+    """encode_gripper_batch / augment_gripper_batch (a trainer's batch) give the very bytes of the
+    per-grasp functions, over clouds smaller and larger than the resampling."""
+    from grasp.model.inputs import augment_gripper, augment_gripper_batch, context_frame, encode_gripper, \
+        encode_gripper_batch
+
+    rng = np.random.default_rng(2)
+    clouds = [torch.as_tensor(rng.normal(size=(n, 3)) * [0.1, 0.03, 0.02], dtype=torch.float32) for n in (900, 60)]
+    which = [0, 1, 0, 1, 1]
+    poses = torch.as_tensor(np.tile(np.eye(4), (5, 1, 1)), dtype=torch.float32)
+    q = torch.as_tensor(rng.normal(size=(5, 3, 3)), dtype=torch.float32)
+    poses[:, :3, :3] = torch.linalg.qr(q)[0]
+    poses[:, :3, 3] = torch.stack([clouds[o][i] for i, o in enumerate(which)])
+    seeds = [7, 8, 9, 10, 11]
+    frames = [context_frame(clouds[o], context) for o in which] if context != "gripper" else None
+    crops = torch.cat([gripper_crop(clouds[o], poses[i:i + 1], n_local) for i, o in enumerate(which)]) if n_local \
+        else None
+    one = torch.cat([encode_gripper(clouds[o], poses[i], 256, n_local, 0.25, seeds[i],
+                                    crops[i:i + 1] if n_local else None, context, frames[i] if frames else None,
+                                    checked=True) for i, o in enumerate(which)])
+    batch = encode_gripper_batch([clouds[o] for o in which], poses, seeds, 256, n_local, 0.25, crops, frames)
+    assert torch.equal(one, batch)
+    for name in ("mild", "paper"):
+        aug = AUGMENTATIONS[name]
+        alone = torch.cat([augment_gripper(one[i:i + 1], aug, sd) for i, sd in enumerate(seeds)])
+        together = augment_gripper_batch(batch, aug, seeds)
+        assert torch.equal(alone, together) and not torch.equal(together, batch)
+
+
+def test_pooling_the_runs_of_points_matches_slices_in_values_and_gradients():
+    """PointNetEncoder pools each kind's run from one split: the bytes of slice + amax, ties included."""
+    from grasp.model.pointnet import _run_max
+
+    torch.manual_seed(0)
+    h = torch.relu(torch.randn(4, 20, 6))
+    h[:, 12] = h[:, 13]  # tied points (a duplicated point) inside one run
+    blocks = {0: slice(0, 8), 2: slice(8, 11), 1: slice(11, 20)}
+    w = torch.randn(4, 18)
+
+    def grads(pool):
+        x = h.clone().requires_grad_()
+        out = torch.cat(pool(x), dim=-1)
+        (out * w).sum().backward()
+        return out, x.grad
+
+    ref = grads(lambda x: [x[:, blocks[k]].amax(1) for k in range(3)])
+    new = grads(lambda x: _run_max(x, blocks, 3))
+    assert torch.equal(ref[0], new[0]) and torch.equal(ref[1], new[1])
