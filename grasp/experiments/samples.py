@@ -58,6 +58,7 @@ class Inputs:
         self._frames: dict[str, tuple[torch.Tensor, torch.Tensor]] = {}  # obj -> principal (mean, axes)
         self._crops: dict[tuple[str, int], torch.Tensor] = {}  # gripper frame: (obj, grasp) -> (1, n_local, 3)
         self._pose: dict[tuple[str, int], torch.Tensor] = {}  # (obj, grasp) -> (1, F) probe features
+        self._unaugmented: dict[tuple[str, int, int], torch.Tensor] = {}  # (obj, grasp, seed) -> (1, n, C) input
 
     def cloud(self, obj: str) -> torch.Tensor:
         """``(N, 3) float32`` xyz of an object's cloud (read once)."""
@@ -119,13 +120,23 @@ class Inputs:
         if tasks_per_grasp is not None:
             items = [_subset(it, tasks_per_grasp, sd) for it, sd in zip(items, seeds)]
         with _threads(1):  # hundreds of tiny ops: 2 threads on a shared 2-core machine are 5-50x slower
-            pts = self._encode(items, seeds, augment)
+            pts = self._encode(items, seeds, augment) if augment else self._fixed_inputs(items, seeds)
         group = torch.tensor([g for g, it in enumerate(items) for _ in it.tasks], dtype=torch.long)
         tasks = [t for it in items for t in it.tasks]
         classes = [self.data.synsets[it.obj] for it in items for _ in it.tasks]
         t, c = self.model.node_indices(tasks, classes)
         labels = torch.tensor([lab for it in items for lab in it.labels], dtype=torch.float32)
         return torch.cat(pts), group, t, c, labels
+
+    def _fixed_inputs(self, items: list[GraspItem], seeds: list[int]) -> list[torch.Tensor]:
+        """:meth:`_encode` without augmentation, each (object, grasp, seed) encoded once: validation
+        encodes the same grasps with the same seed after every epoch."""
+        keys = [(it.obj, it.grasp_id, sd) for it, sd in zip(items, seeds)]
+        todo = {k: (it, k[2]) for it, k in zip(items, keys) if k not in self._unaugmented}
+        if todo:
+            for k, p in zip(todo, self._encode([it for it, _ in todo.values()], [sd for _, sd in todo.values()], False)):
+                self._unaugmented[k] = p
+        return [self._unaugmented[k] for k in keys]
 
     def _encode(self, items: list[GraspItem], seeds: list[int], augment: bool) -> list[torch.Tensor]:
         """One ``(1, n, C)`` input per item (the model's encoding and augmentation); with

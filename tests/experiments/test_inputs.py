@@ -1,0 +1,51 @@
+"""A trainer's inputs (grasp.experiments.samples.Inputs): batches of the fast recipe as item by item."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import torch
+
+from grasp.data import splits, taskgrasp
+from grasp.experiments.config import RunConfig
+from grasp.experiments.samples import Inputs, group_items
+from grasp.experiments.train import build, build_graph
+from grasp.model.inputs import AUGMENTATIONS, augment_for, encode_for
+from tests.data.conftest import write_miniature
+
+
+@pytest.fixture(scope="module")
+def setup(tmp_path_factory):
+    root: Path = write_miniature(tmp_path_factory.mktemp("inputs") / "release")
+    data = taskgrasp.load(root)
+    cfg = RunConfig(preset="fast", split="instance", fold=0, data=str(root))
+    fold = splits.make_splits(data, "instance", 4, seed=0)[0]
+    model, _ = build(cfg, build_graph(cfg, data, fold)[0])
+    return data, model, group_items(fold["train"])[:12]
+
+
+@pytest.mark.parametrize("augment", [True, False])
+def test_a_batch_holds_each_items_own_encoding(setup, augment):
+    data, model, items = setup
+    inputs = Inputs(data, model)
+    seeds = [100 + i for i in range(len(items))]
+    pts = inputs.batch(items, seeds, augment)[0]
+    enc = model.cfg.encoder
+    for i, (it, sd) in enumerate(zip(items, seeds)):
+        p = encode_for(enc, inputs.cloud(it.obj), inputs.grasp(it.obj, it.grasp_id), sd,
+                       crop=inputs.crop(it.obj, it.grasp_id), frame=inputs.frame(it.obj))
+        if augment:
+            p = augment_for(enc, p, AUGMENTATIONS[model.cfg.augment], sd + 1)
+        assert torch.equal(pts[i:i + 1], p)
+
+
+def test_unaugmented_inputs_are_encoded_once_and_reused_unchanged(setup):
+    data, model, items = setup
+    inputs = Inputs(data, model)
+    first = inputs.batch(items[:8], [5] * 8, False)[0].clone()
+    again = inputs.batch(items[4:], [5] * 8, False)[0]  # half seen before, half new
+    fresh = Inputs(data, model).batch(items[4:], [5] * 8, False)[0]
+    assert torch.equal(again, fresh) and torch.equal(first[4:], again[:4])
+    assert len(inputs._unaugmented) == 12
+    other_seed = inputs.batch(items[:2], [6, 6], False)[0]
+    assert not torch.equal(other_seed, first[:2])  # the seed is part of the key
