@@ -142,37 +142,36 @@ class Inputs:
         """One ``(1, n, C)`` input per item (the model's encoding and augmentation); with
         ``pose_features`` the probe's features ride along as extra channels of every point row
         (see :meth:`grasp.model.base.GraspModel.shape`)."""
-        from grasp.model.inputs import AUGMENTATIONS, augment_for, encode_for
+        from grasp.model.inputs import AUGMENTATIONS
 
         if not self.model.reads_points:  # scores ignore the shape (Random): skip the encoding
             return [torch.zeros(1, 1, 4) for _ in items]
-        aug = AUGMENTATIONS[self.model.cfg.augment]
-        if self.enc_cfg.frame == "gripper" and items:  # the whole batch at once (the same bytes as item by item)
-            pts = self._encode_gripper(items, seeds, augment, aug)
-        else:
-            pts = []
-            for it, sd in zip(items, seeds):
-                p = encode_for(self.enc_cfg, self.cloud(it.obj), self.grasp(it.obj, it.grasp_id), sd,
-                               checked=True)  # (1, n, C); the cloud: TaskGraspData.cloud checks it once
-                pts.append(augment_for(self.enc_cfg, p, aug, sd + 1) if augment else p)
+        pts = self._encode_batch(items, seeds, AUGMENTATIONS[self.model.cfg.augment] if augment else None) \
+            if items else []
         if self.model.cfg.pose_features:  # after the augmentation: pose features are not points
             pts = [torch.cat([p, self.pose_features(it.obj, it.grasp_id)[:, None, :].expand(-1, p.shape[1], -1)], dim=-1)
                    for p, it in zip(pts, items)]  # (1, n, C + F)
         return pts
 
-    def _encode_gripper(self, items: list[GraspItem], seeds: list[int], augment: bool, aug) -> list[torch.Tensor]:
-        """:meth:`_encode` of a gripper-frame encoding: :func:`grasp.model.inputs.encode_gripper_batch`
-        (and ``augment_gripper_batch``), whose rows equal the item-by-item encodings."""
-        from grasp.model.inputs import augment_gripper_batch, encode_gripper_batch
+    def _encode_batch(self, items: list[GraspItem], seeds: list[int], aug) -> list[torch.Tensor]:
+        """The encoding (and, with ``aug``, augmentation) of a batch in one pass
+        (:func:`grasp.model.inputs.encode_gripper_batch` / ``encode_batch`` and their augmentations),
+        whose rows equal the item-by-item functions' (``encode_for``, ``augment_for``) byte for byte."""
+        from grasp.model import inputs as I
 
         e = self.enc_cfg
         poses = torch.as_tensor(np.stack([self.grasp(it.obj, it.grasp_id) for it in items]), dtype=torch.float32)
-        crops = torch.cat([self.crop(it.obj, it.grasp_id) for it in items]) if e.local_points else None
-        frames = [self.frame(it.obj) for it in items] if e.context != "gripper" else None
-        pts = encode_gripper_batch([self.cloud(it.obj) for it in items], poses, seeds, e.num_points, e.local_points,
-                                   e.frame_scale, crops, frames)  # (B, n, 5)
-        if augment:
-            pts = augment_gripper_batch(pts, aug, [sd + 1 for sd in seeds])
+        clouds = [self.cloud(it.obj) for it in items]  # checked once by TaskGraspData.cloud
+        aug_seeds = [sd + 1 for sd in seeds]
+        if e.frame == "gripper":
+            crops = torch.cat([self.crop(it.obj, it.grasp_id) for it in items]) if e.local_points else None
+            frames = [self.frame(it.obj) for it in items] if e.context != "gripper" else None
+            pts = I.encode_gripper_batch(clouds, poses, seeds, e.num_points, e.local_points, e.frame_scale, crops,
+                                         frames)  # (B, n, 5)
+            pts = pts if aug is None else I.augment_gripper_batch(pts, aug, aug_seeds)
+        else:
+            pts = I.encode_batch(clouds, poses, seeds, e.num_points)  # (B, n + 7, 4)
+            pts = pts if aug is None else I.augment_batch(pts, aug, aug_seeds)
         return list(pts.split(1))
 
 

@@ -108,11 +108,31 @@ def encode(cloud, grasps, n_points: int = 4096, seed: int | torch.Generator | No
         grasps = grasps.unsqueeze(0)
     if grasps.shape[0] == 0:
         raise InputError("no grasps given")
-    g = make_generator(seed)
-    obj = resample(cloud[:, :3], n_points, g)  # (n, 3)
-    M = grasps.shape[0]
+    obj = resample(cloud[:, :3], n_points, make_generator(seed))  # (n, 3)
+    return _object_inputs(obj.unsqueeze(0).expand(grasps.shape[0], -1, -1), grasps)
+
+
+def encode_batch(clouds: list[torch.Tensor], grasps: torch.Tensor, seeds: list[int], n_points: int) -> torch.Tensor:
+    """Row ``i`` equals ``encode(clouds[i], grasps[i], n_points, seeds[i]).points`` (byte for byte),
+    for B grasps of possibly different objects in one pass (a trainer's batch; only the
+    resampling runs per grasp).
+
+    Shapes:
+        clouds: B validated float32 (N_i, 3+), grasps: (B, 4, 4) float32 -> (B, n_points + 7, 4)
+    """
+    obj = torch.stack([resample(c[:, :3], n_points, make_generator(sd)) for c, sd in zip(clouds, seeds)])  # (B, n, 3)
+    return _object_inputs(obj, grasps).points
+
+
+def _object_inputs(obj: torch.Tensor, grasps: torch.Tensor) -> Encoded:
+    """The encoding of :func:`encode` from each grasp's resampled object points.
+
+    Shapes:
+        obj: (M, n, 3), grasps: (M, 4, 4)
+    """
+    M, n_points = obj.shape[:2]
     grip = gripper_points(grasps)  # (M, 7, 3)
-    xyz = torch.cat([obj.unsqueeze(0).expand(M, -1, -1), grip], dim=1)  # (M, n+7, 3)
+    xyz = torch.cat([obj, grip], dim=1)  # (M, n+7, 3)
     center = xyz.mean(dim=1)  # (M, 3)
     xyz = xyz - center[:, None]  # (M, n+7, 3)
     scale = xyz.norm(dim=-1).amax(dim=1).clamp_min(1e-9)  # (M,)
@@ -166,17 +186,43 @@ def augment(points: torch.Tensor, aug: Augmentation = Augmentation(),
     Shapes:
         points: (B, N, 4) encoded inputs -> (B, N, 4) new tensor
     """
-    g = make_generator(seed)
+    B, N, _ = points.shape
+    return _augment(points, aug, _object_draws(B, N, aug, make_generator(seed)))
+
+
+def augment_batch(points: torch.Tensor, aug: Augmentation, seeds: list[int]) -> torch.Tensor:
+    """Row ``i`` equals ``augment(points[i:i+1], aug, seeds[i])``, in one pass.
+
+    Shapes:
+        points: (B, N, 4) -> (B, N, 4) new tensor
+    """
+    N = points.shape[1]
+    draws = [_object_draws(1, N, aug, make_generator(sd)) for sd in seeds]
+    return _augment(points, aug, {k: torch.cat([d[k] for d in draws]) for k in (draws[0] if draws else {})})
+
+
+def _object_draws(B: int, N: int, aug: Augmentation, g: torch.Generator) -> dict[str, torch.Tensor]:
+    """What :func:`augment` draws for B inputs of N points, in its order (rotations first)."""
+    d = {"rotation": random_rotations(B, g, aug.rotate)}  # (B, 3, 3)
+    if aug.jitter_sigma > 0:
+        d["noise"] = torch.randn(B, N, 3, generator=g)
+    if aug.dropout_max > 0:
+        d["ratio"] = torch.rand(B, 1, generator=g)
+        d["drop"] = torch.rand(B, N, generator=g)
+    return d
+
+
+def _augment(points: torch.Tensor, aug: Augmentation, draws: dict[str, torch.Tensor]) -> torch.Tensor:
     B, N, _ = points.shape
     xyz, ind = points[..., :3], points[..., 3:]  # (B, N, 3), (B, N, 1)
     obj = ind[..., 0] < 0.5  # (B, N)
-    xyz = xyz @ random_rotations(B, g, aug.rotate).transpose(1, 2)  # (B, N, 3)
-    if aug.jitter_sigma > 0:
-        noise = (torch.randn(B, N, 3, generator=g) * aug.jitter_sigma).clamp_(-aug.jitter_clip, aug.jitter_clip)
+    xyz = xyz @ draws["rotation"].transpose(1, 2)  # (B, N, 3)
+    if "noise" in draws:
+        noise = (draws["noise"] * aug.jitter_sigma).clamp_(-aug.jitter_clip, aug.jitter_clip)
         xyz = xyz + noise * obj.unsqueeze(-1)
-    if aug.dropout_max > 0:
-        ratio = torch.rand(B, 1, generator=g) * aug.dropout_max  # (B, 1)
-        drop = (torch.rand(B, N, generator=g) < ratio) & obj  # (B, N)
+    if "drop" in draws:
+        ratio = draws["ratio"] * aug.dropout_max  # (B, 1)
+        drop = (draws["drop"] < ratio) & obj  # (B, N)
         first = obj.float().argmax(dim=1)  # (B,) first object point
         keep = xyz[torch.arange(B), first].unsqueeze(1).expand(-1, N, -1)  # (B, N, 3)
         xyz = torch.where(drop.unsqueeze(-1), keep, xyz)

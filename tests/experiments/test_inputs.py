@@ -1,4 +1,4 @@
-"""A trainer's inputs (grasp.experiments.samples.Inputs): batches of the fast recipe as item by item."""
+"""A trainer's inputs (grasp.experiments.samples.Inputs): a batch encodes as its items one by one."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -15,10 +15,14 @@ from tests.data.conftest import write_miniature
 
 
 @pytest.fixture(scope="module")
-def setup(tmp_path_factory):
-    root: Path = write_miniature(tmp_path_factory.mktemp("inputs") / "release")
-    data = taskgrasp.load(root)
-    cfg = RunConfig(preset="fast", split="instance", fold=0, data=str(root))
+def release(tmp_path_factory) -> Path:
+    return write_miniature(tmp_path_factory.mktemp("inputs") / "release")
+
+
+@pytest.fixture(scope="module", params=["fast", "tiny"])  # the gripper frame; the paper's object frame
+def setup(release, request):
+    data = taskgrasp.load(release)
+    cfg = RunConfig(preset=request.param, split="instance", fold=0, data=str(release))
     fold = splits.make_splits(data, "instance", 4, seed=0)[0]
     model, _ = build(cfg, build_graph(cfg, data, fold)[0])
     return data, model, group_items(fold["train"])[:12]
@@ -32,8 +36,8 @@ def test_a_batch_holds_each_items_own_encoding(setup, augment):
     pts = inputs.batch(items, seeds, augment)[0]
     enc = model.cfg.encoder
     for i, (it, sd) in enumerate(zip(items, seeds)):
-        p = encode_for(enc, inputs.cloud(it.obj), inputs.grasp(it.obj, it.grasp_id), sd,
-                       crop=inputs.crop(it.obj, it.grasp_id), frame=inputs.frame(it.obj))
+        p = encode_for(enc, data.cloud(it.obj), data.grasp(it.obj, it.grasp_id), sd,
+                       crop=inputs.crop(it.obj, it.grasp_id), frame=inputs.frame(it.obj))  # as a trainer shares them
         if augment:
             p = augment_for(enc, p, AUGMENTATIONS[model.cfg.augment], sd + 1)
         assert torch.equal(pts[i:i + 1], p)
