@@ -25,7 +25,6 @@ import torch
 import torch.utils.deterministic
 
 from grasp import hold
-from grasp.heap import keep_freed_memory
 from grasp.data.taskgrasp import Sample, TaskGraspData
 from grasp.experiments import distributed
 from grasp.experiments.checkpoint import CHECKPOINT, build, load_checkpoint, save_checkpoint
@@ -34,6 +33,7 @@ from grasp.experiments.discrimination import discrimination
 from grasp.experiments.errors import RunError
 from grasp.experiments.metrics import summary
 from grasp.experiments.samples import Inputs, epoch_order, group_items, sample_seed
+from grasp.heap import keep_freed_memory
 from grasp.model.registry import get as model_info
 from kg.errors import TogError
 from kg.files import atomic_write
