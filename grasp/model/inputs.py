@@ -196,9 +196,14 @@ def augment_batch(points: torch.Tensor, aug: Augmentation, seeds: list[int]) -> 
     Shapes:
         points: (B, N, 4) -> (B, N, 4) new tensor
     """
-    N = points.shape[1]
-    draws = [_object_draws(1, N, aug, make_generator(sd)) for sd in seeds]
-    return _augment(points, aug, {k: torch.cat([d[k] for d in draws]) for k in (draws[0] if draws else {})})
+    return _augment(points, aug, _draws_per_seed(_object_draws, points.shape[1], aug, seeds))
+
+
+def _draws_per_seed(draw, N: int, aug: "Augmentation", seeds: list[int]) -> dict[str, torch.Tensor]:
+    """``draw``'s random numbers for one input of N points per seed, each from its own generator
+    (what the augmentation of that input alone would draw), stacked along the batch."""
+    draws = [draw(1, N, aug, make_generator(sd)) for sd in seeds]
+    return {k: torch.cat([d[k] for d in draws]) for k in (draws[0] if draws else {})}
 
 
 def _object_draws(B: int, N: int, aug: Augmentation, g: torch.Generator) -> dict[str, torch.Tensor]:
@@ -432,9 +437,7 @@ def augment_gripper_batch(points: torch.Tensor, aug: "Augmentation", seeds: list
     Shapes:
         points: (B, N, C) -> (B, N, C) new tensor
     """
-    N = points.shape[1]
-    draws = [_gripper_draws(1, N, aug, make_generator(sd)) for sd in seeds]
-    return _augment_gripper(points, aug, {k: torch.cat([d[k] for d in draws]) for k in (draws[0] if draws else {})})
+    return _augment_gripper(points, aug, _draws_per_seed(_gripper_draws, points.shape[1], aug, seeds))
 
 
 def _augment_gripper(points: torch.Tensor, aug: "Augmentation", draws: dict[str, torch.Tensor]) -> torch.Tensor:
