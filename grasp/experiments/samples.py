@@ -55,7 +55,6 @@ class Inputs:
             self.enc_cfg = replace(self.enc_cfg, num_points=n_points)
         self.n_points = self.enc_cfg.num_points
         self._clouds: dict[str, torch.Tensor] = {}  # obj -> (N, 3) float32
-        self._frames: dict[str, tuple[torch.Tensor, torch.Tensor]] = {}  # obj -> principal (mean, axes)
         self._crops: dict[tuple[str, int], torch.Tensor] = {}  # gripper frame: (obj, grasp) -> (1, n_local, 3)
         self._pose: dict[tuple[str, int], torch.Tensor] = {}  # (obj, grasp) -> (1, F) probe features
         self._unaugmented: dict[tuple[str, int, int], torch.Tensor] = {}  # (obj, grasp, seed) -> (1, n, C) input
@@ -68,15 +67,13 @@ class Inputs:
 
     def frame(self, obj: str):
         """The frame ``(mean, axes)`` of the object's global context (:func:`grasp.model.inputs.context_frame`),
-        computed once; None for encodings without one."""
+        computed once per loaded dataset; None for encodings without one."""
         if self.enc_cfg.frame != "gripper" or self.enc_cfg.context == "gripper":
             return None
-        if obj not in self._frames:
-            from grasp.model.inputs import context_frame
+        from grasp.model.inputs import context_frame
 
-            ctx = self.enc_cfg.context
-            self._frames[obj] = self.data.memo(("frame", obj, ctx), lambda: context_frame(self.cloud(obj), ctx))
-        return self._frames[obj]
+        ctx = self.enc_cfg.context
+        return self.data.memo(("frame", obj, ctx), lambda: context_frame(self.cloud(obj), ctx))
 
     def crop(self, obj: str, gid: int):
         """``(1, n_local, 3)``: the deterministic local crop of a grasp (gripper-frame encodings),
@@ -132,10 +129,8 @@ class Inputs:
         """:meth:`_encode` without augmentation, each (object, grasp, seed) encoded once: validation
         encodes the same grasps with the same seed after every epoch."""
         keys = [(it.obj, it.grasp_id, sd) for it, sd in zip(items, seeds)]
-        todo = {k: (it, k[2]) for it, k in zip(items, keys) if k not in self._unaugmented}
-        if todo:
-            for k, p in zip(todo, self._encode([it for it, _ in todo.values()], [sd for _, sd in todo.values()], False)):
-                self._unaugmented[k] = p
+        todo = {k: it for k, it in zip(keys, items) if k not in self._unaugmented}  # new keys, once each
+        self._unaugmented.update(zip(todo, self._encode(list(todo.values()), [k[2] for k in todo], False)))
         return [self._unaugmented[k] for k in keys]
 
     def _encode(self, items: list[GraspItem], seeds: list[int], augment: bool) -> list[torch.Tensor]:
