@@ -47,6 +47,10 @@ def run_options(f):
         click.option("--all-samples", is_flag=True, help="Use every training sample each epoch."),
         click.option("--lr", type=click.FloatRange(0, min_open=True), default=None, help="Learning rate (default: the preset's)."),
         click.option("--optimizer", type=click.Choice(["adam", "sgd"]), default="adam", show_default=True),
+        click.option("--ema", type=click.FloatRange(0, 1, min_open=True, max_open=True), default=None, metavar="DECAY",
+                     help=f"Validate, keep and test a moving average of the weights with this decay per step "
+                          f"(default {RunConfig.ema})."),
+        click.option("--no-ema", is_flag=True, help="Keep the weights as trained (no moving average; as the paper)."),
         seed_option,
         click.option("--heldout-edges", type=click.Choice(["all", "train"]), default="all", show_default=True,
                      help="Used-For edges of held-out classes/tasks in the graph: all (as the release) or train only."),
@@ -67,7 +71,7 @@ def _run_config(ctx, **o):
         batch_size=o["batch_size"] or base.batch_size, train_samples=samples, lr=o["lr"], optimizer=o["optimizer"],
         heldout_edges=o["heldout_edges"], stage1_negatives=not o["no_stage1_negatives"], min_score=o["min_score"],
         kg=o["kg_spec"] or kg_spec(ctx), data=o["data_dir"], augment=o["augment"], fusion=o["fusion"],
-        pose_features=o["pose_features"],
+        pose_features=o["pose_features"], ema=None if o["no_ema"] else (o["ema"] or base.ema),
         patience=None if o["no_early_stopping"] else (o["patience"] or base.patience),
     )
 

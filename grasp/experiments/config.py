@@ -16,6 +16,8 @@ HELDOUT_EDGES = ("all", "train")
 STUDY_VARIANTS = ("tasks+wordnet", "tasks", "wordnet")  # graph variants of GCNGrasp (the first: every model's)
 STUDY_SPLITS = ("instance", "task")  # held-out settings
 STUDY_ABLATION_SPLITS = ("task",)  # held-out settings on which GCNGrasp runs every variant (Table 3)
+# fields added after runs were recorded, with the value a record without them was trained with
+_BEFORE = {"ema": None}
 _TYPES = {"str": (str,), "int": (int,), "float": (int, float), "bool": (bool,), "None": (type(None),)}
 
 
@@ -32,6 +34,8 @@ class RunConfig:
     batch_size: int = 32  # global batch, split evenly over distributed processes
     train_samples: int | None = 1000  # annotated grasps drawn per epoch, each with all its labelled tasks; None = all
     tasks_per_grasp: int | None = None  # training pairs drawn per grasp and step (None: all its labelled tasks)
+    ema: float | None = 0.98  # decay per step of an exponential moving average of the weights (and BatchNorm
+    #   statistics), which is what is validated, kept and tested (None: the weights as trained, as the paper)
     lr: float | None = None  # learning rate (None: the preset's)
     optimizer: str = "adam"  # adam (the paper) | sgd (momentum 0.9; updates linear in the gradients)
     heldout_edges: str = "all"  # Used-For edges of held-out classes/tasks: "all" (as the release) or "train" only
@@ -66,6 +70,8 @@ class RunConfig:
             raise RunError(f"--heldout-edges must be all or train, not {self.heldout_edges!r}")
         if self.optimizer not in ("adam", "sgd"):
             raise RunError(f"--optimizer must be adam or sgd, not {self.optimizer!r}")
+        if self.ema is not None and not 0 < self.ema < 1:
+            raise RunError(f"ema decay must lie in (0, 1), got {self.ema}")
         if self.epochs < 0 or self.batch_size < 1:
             raise RunError("epochs must be >= 0 and batch size >= 1")
         if self.threads < 1:
@@ -92,7 +98,7 @@ class RunConfig:
     @classmethod
     def from_json(cls, doc: dict) -> "RunConfig":
         names = {f.name for f in fields(cls)}
-        return cls(**{k: v for k, v in doc.items() if k in names})
+        return cls(**{**_BEFORE, **{k: v for k, v in doc.items() if k in names}})
 
     @classmethod
     def read(cls, run_dir: str | Path) -> "RunConfig":

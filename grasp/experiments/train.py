@@ -265,6 +265,10 @@ def _train(cfg: RunConfig, model, inputs: Inputs, train_samples: list[Sample], o
     if cfg.optimizer == "sgd":
         opt = torch.optim.SGD([p for p in model.parameters() if p.requires_grad], lr=opt.param_groups[0]["lr"],
                               momentum=0.9)
+    ema = None
+    if cfg.ema is not None:  # a running average of the weights (and BatchNorm statistics) is what is validated and kept
+        ema = torch.optim.swa_utils.AveragedModel(model, multi_avg_fn=torch.optim.swa_utils.get_ema_multi_avg_fn(cfg.ema),
+                                                  use_buffers=True)
     start, curve, best = 0, [], None
     if ckpt.is_file():
         state = load_checkpoint(ckpt)
@@ -272,6 +276,8 @@ def _train(cfg: RunConfig, model, inputs: Inputs, train_samples: list[Sample], o
             raise RunError(f"{ckpt} belongs to another run configuration")
         model.load_state_dict(state["model"])
         opt.load_state_dict(state["optimizer"])
+        if ema is not None:
+            ema.load_state_dict(state["ema"])
         start = int(state["epoch"])
         curve = [dict(p) for p in state.get("curve", [])]
         best = state.get("best")
@@ -302,19 +308,23 @@ def _train(cfg: RunConfig, model, inputs: Inputs, train_samples: list[Sample], o
             loss = torch.nn.functional.binary_cross_entropy_with_logits(logits, y, reduction="sum") * (world.size / n_pairs)
             loss.backward()
             opt.step()
+            if ema is not None:
+                ema.update_parameters(model)
             total += loss.item()
             bar.set_postfix(loss=f"{total / (b + 1):.3f}")
         bar.close()
         stop = False
+        judged = model if ema is None else ema.module
         if cfg.patience is not None and val and world.main:
-            point = {"epoch": epoch + 1, "train_loss": total / max(n_batches, 1), **_val_point(cfg, model, inputs, val)}
+            point = {"epoch": epoch + 1, "train_loss": total / max(n_batches, 1), **_val_point(cfg, judged, inputs, val)}
             curve.append(point)
             if best is None or point["score"] > best["score"]:
-                best = {"epoch": epoch + 1, "score": point["score"], "model": copy.deepcopy(model.state_dict())}
+                best = {"epoch": epoch + 1, "score": point["score"], "model": copy.deepcopy(judged.state_dict())}
             stop = epoch + 1 - int(best["epoch"]) >= cfg.patience
         if world.main:
             save_checkpoint(ckpt, {"model": model.state_dict(), "optimizer": opt.state_dict(),
-                                   "epoch": epoch + 1, "config": cfg.to_json(), "curve": curve, "best": best})
+                                   "epoch": epoch + 1, "config": cfg.to_json(), "curve": curve, "best": best,
+                                   **({"ema": ema.state_dict()} if ema is not None else {})})
             hold.reached("checkpoint")
         if world.size > 1:
             flag = torch.tensor([1.0 if stop else 0.0], device=world.device)
@@ -323,6 +333,8 @@ def _train(cfg: RunConfig, model, inputs: Inputs, train_samples: list[Sample], o
         if stop:
             break
     done = curve[-1]["epoch"] if curve else cfg.epochs
+    if best is None and ema is not None:
+        best = {"epoch": done, "score": None, "model": copy.deepcopy(ema.module.state_dict())}
     if best is not None:
         model.load_state_dict(best["model"])
         if world.main:  # the checkpoint's model is the kept one (what `tog infer` loads); nothing is left to resume

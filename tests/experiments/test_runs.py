@@ -135,3 +135,32 @@ def test_torchrun_two_processes_gives_the_one_process_model(mini, tmp_path):
     # the runs did train: BatchNorm statistics moved away from their initial values
     assert float(a["encoder.sa1.mlps.0.0.bn.running_var"].sub(1).abs().max()) > 1e-3
     assert json.loads((two / "metrics.json").read_text())["train"]["processes"] == 2
+
+
+def test_the_moving_average_of_the_weights_is_what_is_kept(mini, tmp_path):
+    # Both runs take the same steps (the average never feeds back into training); only the
+    # weights kept differ: the last ones without `ema`, their moving average with it.
+    raw = run(cfg(mini, ema=None, patience=None), tmp_path / "raw", progress=False)
+    avg = run(cfg(mini, ema=0.5, patience=None), tmp_path / "avg", progress=False)
+    assert raw["config"]["ema"] is None and avg["config"]["ema"] == 0.5
+    a, b = (load_checkpoint(tmp_path / x / "checkpoint.pt")["model"] for x in ("raw", "avg"))
+    assert a.keys() == b.keys()
+    moved = [k for k in a if isinstance(a[k], torch.Tensor) and a[k].is_floating_point() and not torch.allclose(a[k], b[k])]
+    assert moved  # the kept weights are not the last ones
+    same = run(cfg(mini, ema=0.5, patience=None), tmp_path / "avg2", progress=False)
+    assert same["metrics"] == avg["metrics"]
+
+
+def test_a_record_written_before_the_moving_average_was_trained_without_it():
+    doc = RunConfig().to_json()
+    del doc["ema"]
+    assert RunConfig.from_json(doc).ema is None and RunConfig().ema == 0.98
+
+
+@pytest.mark.parametrize("flags, ema", [((), 0.98), (("--ema", "0.9"), 0.9), (("--no-ema",), None)])
+def test_train_options_set_the_moving_average(mini, tmp_path, flags, ema):
+    out = tmp_path / "r"
+    r = subprocess.run(TOG + ["train", "--model", "random", "--split", "instance", "--data", str(mini), "--quiet",
+                              "-o", str(out), *flags], cwd=ROOT, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert RunConfig.read(out).ema == ema
