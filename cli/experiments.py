@@ -39,6 +39,8 @@ def run_options(f):
         click.option("--epochs", type=click.IntRange(0), default=None,
                      help=f"Training epochs, the cap when early stopping (default {RunConfig.epochs})."),
         patience_option,
+        click.option("--min-epochs", type=click.IntRange(1), default=None,
+                     help=f"Early stopping never stops before this many epochs (default {RunConfig.min_epochs})."),
         click.option("--no-early-stopping", is_flag=True, help="Train every epoch and keep the last (no validation)."),
         click.option("--batch-size", type=click.IntRange(1), default=None, help="Global batch size (default 32)."),
         click.option("--train-samples", type=click.IntRange(1), default=None,
@@ -73,6 +75,7 @@ def _run_config(ctx, **o):
         kg=o["kg_spec"] or kg_spec(ctx), data=o["data_dir"], augment=o["augment"], fusion=o["fusion"],
         pose_features=o["pose_features"], ema=None if o["no_ema"] else (o["ema"] or base.ema),
         patience=None if o["no_early_stopping"] else (o["patience"] or base.patience),
+        min_epochs=o["min_epochs"] or base.min_epochs,
     )
 
 

@@ -160,6 +160,11 @@ def main(argv: list[str] | None = None) -> int:
     timed = json.loads(record_file.read_text()) if record_file.is_file() else {}
     if t_data > 30 or "data_s" not in timed:
         timed["data_s"] = t_data
+        if t_data <= 30:  # the dataset came from the cache: report the build of this digest that made it, if recorded
+            earlier = [json.loads(p.read_text()) for p in sorted(Path(args.work).glob(
+                f"study-{record['generator_digest'][:12]}-*/{record_file.name}"), key=lambda p: p.stat().st_mtime)]
+            built = [e["data_s"] for e in earlier if e.get("data_s", 0) > 30]
+            timed["data_s"] = built[-1] if built else t_data
     if t_study > 30 or "study_s" not in timed:
         timed["study_s"] = t_study
     record_file.write_text(json.dumps(timed))

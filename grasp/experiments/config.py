@@ -17,7 +17,7 @@ STUDY_VARIANTS = ("tasks+wordnet", "tasks", "wordnet")  # graph variants of GCNG
 STUDY_SPLITS = ("instance", "task")  # held-out settings
 STUDY_ABLATION_SPLITS = ("task",)  # held-out settings on which GCNGrasp runs every variant (Table 3)
 # fields added after runs were recorded, with the value a record without them was trained with
-_BEFORE = {"ema": None}
+_BEFORE = {"ema": None, "min_epochs": 1}
 _TYPES = {"str": (str,), "int": (int,), "float": (int, float), "bool": (bool,), "None": (type(None),)}
 
 
@@ -52,6 +52,8 @@ class RunConfig:
     patience: int | None = 2  # early stopping: validation AUC (mean of within-task and same-grasp) after every
     #   epoch; stop after this many epochs without improvement and keep the best epoch's model (None: no
     #   validation, keep the last epoch)
+    min_epochs: int = 5  # early stopping never stops before this many epochs (the moving average of the weights
+    #   lags the first epochs' progress: with 1, runs stopped after 3 epochs, the first kept)
 
     def validate(self) -> "RunConfig":
         """``self`` if every field is usable, else :class:`RunError` naming the first that is not."""
@@ -86,6 +88,8 @@ class RunConfig:
             raise RunError(f"fusion must be one of {', '.join(FUSIONS)}, not {self.fusion!r}")
         if self.val_grasps is not None and self.val_grasps < 1:
             raise RunError(f"val_grasps must be >= 1, got {self.val_grasps}")
+        if self.min_epochs < 1:
+            raise RunError(f"min_epochs must be >= 1, got {self.min_epochs}")
         if self.patience is not None and self.patience < 1:
             raise RunError(f"patience must be >= 1, got {self.patience}")
         if self.lr is not None and not self.lr > 0:

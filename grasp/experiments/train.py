@@ -250,7 +250,7 @@ def _best_epoch(curve: list[dict]) -> int | None:
 def _train(cfg: RunConfig, model, inputs: Inputs, train_samples: list[Sample], out: Path, world, progress: bool,
            val: list[Sample] | None = None) -> tuple[int, list[dict]]:
     """Train to ``cfg.epochs`` (or until ``cfg.patience`` epochs pass without a better validation
-    score, keeping the best epoch's weights); ``(epochs run, validation curve)``."""
+    score, but not before ``cfg.min_epochs``, keeping the best epoch's weights); ``(epochs run, validation curve)``."""
     from tqdm import tqdm
 
     train = group_items(train_samples)
@@ -281,7 +281,8 @@ def _train(cfg: RunConfig, model, inputs: Inputs, train_samples: list[Sample], o
         start = int(state["epoch"])
         curve = [dict(p) for p in state.get("curve", [])]
         best = state.get("best")
-        if best is not None and cfg.patience is not None and start - int(best["epoch"]) >= cfg.patience:
+        if best is not None and cfg.patience is not None and start - int(best["epoch"]) >= cfg.patience \
+                and start >= cfg.min_epochs:
             start = cfg.epochs  # it had already stopped early
     B = cfg.batch_size
     if B % world.size:
@@ -320,7 +321,7 @@ def _train(cfg: RunConfig, model, inputs: Inputs, train_samples: list[Sample], o
             curve.append(point)
             if best is None or point["score"] > best["score"]:
                 best = {"epoch": epoch + 1, "score": point["score"], "model": copy.deepcopy(judged.state_dict())}
-            stop = epoch + 1 - int(best["epoch"]) >= cfg.patience
+            stop = epoch + 1 - int(best["epoch"]) >= cfg.patience and epoch + 1 >= cfg.min_epochs
         if world.main:
             save_checkpoint(ckpt, {"model": model.state_dict(), "optimizer": opt.state_dict(),
                                    "epoch": epoch + 1, "config": cfg.to_json(), "curve": curve, "best": best,

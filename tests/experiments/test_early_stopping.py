@@ -28,7 +28,7 @@ def mini(tmp_path_factory) -> Path:
 
 def cfg(mini, **kw) -> RunConfig:
     base = dict(model="gcngrasp", preset="fast", split="instance", fold=0, epochs=5, batch_size=8,
-                train_samples=48, data=str(mini), patience=2, lr=3e-3)
+                train_samples=48, data=str(mini), patience=2, min_epochs=1, lr=3e-3)
     base.update(kw)
     return RunConfig(**base)
 
@@ -54,16 +54,28 @@ def test_the_best_epoch_is_kept_and_the_curve_recorded(mini, tmp_path):
             assert torch.equal(v, state["model"][k]), k
 
 
+def test_early_stopping_waits_for_min_epochs(mini, tmp_path):
+    eager = run(cfg(mini, patience=1), tmp_path / "eager", progress=False)["train"]
+    patient = run(cfg(mini, patience=1, min_epochs=4), tmp_path / "patient", progress=False)["train"]
+    assert patient["curve"][:len(eager["curve"])] == eager["curve"]  # the same training up to where it stopped
+    assert patient["epochs"] >= 4
+    first_stop = next(p["epoch"] for p in eager["curve"]
+                      if p["epoch"] - max(eager["curve"][:p["epoch"]], key=lambda q: (q["score"], -q["epoch"]))["epoch"] >= 1)
+    assert eager["epochs"] == first_stop
+
+
 def test_patience_is_validated():
     with pytest.raises(RunError, match="patience must be >= 1"):
         RunConfig(patience=0).validate()
+    with pytest.raises(RunError, match="min_epochs must be >= 1"):
+        RunConfig(min_epochs=0).validate()
     with pytest.raises(RunError, match="augmentation must be one of paper, mild, none"):
         RunConfig(augment="heavy").validate()
 
 
 def _cmd(mini, out):
     return TOG + ["train", "--model", "gcngrasp", "--split", "instance", "--preset", "fast", "--epochs", "4",
-                  "--patience", "3", "--batch-size", "8", "--train-samples", "48", "--data", str(mini), "--quiet",
+                  "--patience", "3", "--min-epochs", "1", "--batch-size", "8", "--train-samples", "48", "--data", str(mini), "--quiet",
                   "-o", str(out)]
 
 
