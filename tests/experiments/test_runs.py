@@ -153,8 +153,10 @@ def test_the_moving_average_of_the_weights_is_what_is_kept(mini, tmp_path):
 
 def test_a_record_written_before_the_moving_average_was_trained_without_it():
     doc = RunConfig().to_json()
-    del doc["ema"]
-    assert RunConfig.from_json(doc).ema is None and RunConfig().ema == 0.98
+    del doc["ema"], doc["min_epochs"]
+    old = RunConfig.from_json(doc)
+    assert old.ema is None and old.min_epochs == 1  # as such runs were trained
+    assert RunConfig().ema == 0.98 and RunConfig().min_epochs == 5
 
 
 @pytest.mark.parametrize("flags, ema", [((), 0.98), (("--ema", "0.9"), 0.9), (("--no-ema",), None)])
