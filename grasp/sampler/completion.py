@@ -220,7 +220,7 @@ def complete_by_symmetry(points: np.ndarray, viewpoints: np.ndarray, table_norma
 def support_walls(points: np.ndarray, table_normal: np.ndarray, table_offset: float, normals: np.ndarray | None = None,
                   cell: float = 0.002, max_height: float = 0.025, bottom: float = 0.002, spacing: float = 0.002,
                   max_slope_cos: float = 0.87, skirt: float = 0.01, min_rise: float = 0.003,
-                  rise_radius_cells: int = 3) -> tuple[np.ndarray, np.ndarray]:
+                  rise_radius_cells: int = 3, plate_edges: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """Vertical walls under the outline of the low parts of an object on a table: points
     ``(M, 3) float`` and their level, outward normals ``(M, 3) float``.
 
@@ -238,7 +238,12 @@ def support_walls(points: np.ndarray, table_normal: np.ndarray, table_offset: fl
     from vertical, and the surface rises ``min_rise`` within ``rise_radius_cells`` cells inward:
     the edge of a blade held above the table by its handle, of a plate or of a spoon's bowl does
     not), from
-    ``bottom`` up to that point, one point every ``spacing`` metres, at the cell's outermost point."""
+    ``bottom`` up to that point, one point every ``spacing`` metres, at the cell's outermost point.
+
+    With ``plate_edges`` > 0, only the other low outline cells instead: the edges of plates and
+    shells lying low (a spatula's head, the blades of scissors, a knife's blade held up by its
+    handle), a band that deep under their outline (a plate's edge has a thickness the camera above
+    does not see; the sampler tries it last, see ``SamplerConfig.edge_grasps``)."""
     from scipy.ndimage import binary_closing, gaussian_filter, maximum_filter
 
     up = np.asarray(table_normal, float)
@@ -290,11 +295,15 @@ def support_walls(points: np.ndarray, table_normal: np.ndarray, table_offset: fl
     np.add.at(mean, inv, xy[idx])
     mean /= np.bincount(inv, minlength=len(cells))[:, None]
     pos = mean + (far - np.einsum("ij,ij->i", mean, out))[:, None] * out
-    keep = steep
-    pos, low, out = pos[keep], low[keep], out[keep]
+    if plate_edges > 0:
+        keep = ~steep & (low <= max_height) & (low - plate_edges >= bottom)
+        base = low - plate_edges
+    else:
+        keep = steep
+        base = np.where(low <= max_height, bottom, np.maximum(low - skirt, bottom))
+    pos, low, out, base = pos[keep], low[keep], out[keep], base[keep]
     if not len(pos):
         return np.zeros((0, 3)), np.zeros((0, 3))
-    base = np.where(low <= max_height, bottom, np.maximum(low - skirt, bottom))
     n_up = np.floor((low - base) / spacing).astype(int)
     rep = np.repeat(np.arange(len(pos)), n_up)
     z = np.repeat(base, n_up) + spacing * (np.arange(len(rep)) - np.repeat(np.cumsum(n_up) - n_up, n_up))

@@ -82,6 +82,14 @@ class SamplerConfig:
     voxel: float = 0.0  # with a table: thin the (completed) cloud to one point per cube of this edge (0: off)
     support_skirt: float = 0.01  # ... and skirts this deep under higher outlines (0: none)
     support_walls: float = 0.025  # with a table: walls under outlines at most this high (0: none; completion.support_walls)
+    # with a table, after the passes above: up to edge_grasps more grasps (or up to widen_below // 4
+    # in all, where the passes above found fewer) seeded on the parts farther than widen_crowd from
+    # every grasp's seed, on the cloud with a band edge_band deep under the outline of low plates and
+    # shells (their edges' thickness, unseen from above: a spatula's head, scissors' blades); last and
+    # capped, as on bevelled or rounded edges (a knife's blade, a spoon's bowl) most such grasps fail
+    # (0: no edge pass)
+    edge_grasps: int = 10
+    edge_band: float = 0.004
 
     def __post_init__(self) -> None:
         if self.n_orientations < 1 or self.min_contacts < 1 or self.min_support < 1:
@@ -98,6 +106,8 @@ class SamplerConfig:
             raise ValueError("table_clearance and table_retreat must be non-negative")
         if self.screen_stride < 1:
             raise ValueError(f"screen_stride must be a positive number of points, got {self.screen_stride}")
+        if self.edge_grasps < 0 or self.edge_band < 0:
+            raise ValueError("edge_grasps and edge_band must be non-negative")
         if self.batch_seeds < 1 or self.max_per_seed < 0 or self.max_seed_factor <= 0:
             raise ValueError("batch_seeds must be positive, max_per_seed and max_seed_factor non-negative")
 
@@ -112,6 +122,9 @@ class GraspSamples:
     timings: seconds per stage (``STAGES``) plus ``"total"`` (wall clock of the whole call).
     n_seeds: seed points tried; ``n_hypotheses``: hands evaluated (first tests and re-tests).
     completed: ``(M, 3) float`` points the symmetry completion added (with a viewpoint), else None.
+    from_edges: ``(K,) bool`` the grasps of the last pass, on the unseen edges of low plates
+    (``SamplerConfig.edge_grasps``): less sure than the others (bevelled and rounded edges often
+    fail), so a planner may rank them last; None where not recorded.
     """
 
     poses: np.ndarray
@@ -121,6 +134,7 @@ class GraspSamples:
     n_seeds: int = 0
     n_hypotheses: int = 0
     completed: np.ndarray | None = None  # (M, 3) points added by symmetry completion (viewpoint given)
+    from_edges: np.ndarray | None = None  # (K,) bool: grasps of the edge pass
 
     def __iter__(self):
         return iter((self.poses, self.quality))

@@ -152,9 +152,11 @@ def sample_grasps(
 
     poses, quality, seed_ids = [], [], []
     state = {"found": 0, "hyp": 0}
+    n_total = n
 
-    def run_stage(cfg, cos_t, sin_t, seeds, where=None):  # sample until n are found or the seeds run out
+    def run_stage(cfg, cos_t, sin_t, seeds, where=None, limit=None):  # sample until n (limit) are found or the seeds run out
         cloud_s, frame_s, tree_s, index = where or (cloud_, frame_normals, tree, None)
+        n = n_total if limit is None else min(limit, n_total)
         n_found, n_hyp = state["found"], state["hyp"]
         pending = None  # candidates (seed ids, origins, axes, targets) not re-tested yet
         pass_rate = 1.0  # of re-tested candidates
@@ -236,6 +238,28 @@ def sample_grasps(
             clock.lap("frames")
             run_stage(wide, np.cos(theta2)[:, None], np.sin(theta2)[:, None], seeds3, (cloud3, frm3, cKDTree(pts3), real))
             seeds.n_tried += seeds3.n_tried
+    n_before_edges = state["found"]
+    if tab is not None and top.edges is not None and len(top.edges) and state["found"] < n:
+        # last: the edges of low plates (their unseen thickness), seeded where no grasp holds yet
+        sparse = allowed
+        if seed_ids and sum(len(s) for s in seed_ids):
+            near = cKDTree(pts[np.concatenate(seed_ids)]).query(pts, distance_upper_bound=cfg.widen_crowd)[0]
+            sparse = allowed & ~np.isfinite(near)
+        if sparse.any():
+            E = len(top.edges)
+            pts4 = np.concatenate([pts, top.edges])
+            nrm4 = np.concatenate([normals, top.edge_normals])
+            frm4 = np.concatenate([frame_normals, top.edge_normals])
+            cloud4 = PreparedCloud(pts4, nrm4, np.concatenate([trusted, np.ones(E, bool)]), hand, cfg, reach)
+            budget4 = min(int(sparse.sum()), max(16, int(np.ceil(cfg.widen_seed_factor * n))))
+            seeds4 = SeedSchedule(pts4, max(16, int(np.ceil(cfg.spread_fraction * n))), budget4, rng,
+                                  np.concatenate([sparse, np.zeros(E, bool)]))
+            clock.lap("frames")
+            # seeds are cloud points (index < len(pts)): their ids need no mapping
+            # up to edge_grasps more, or up to a quarter of widen_below in all where the others found fewer
+            limit = max(state["found"] + cfg.edge_grasps, cfg.widen_below // 4)
+            run_stage(cfg, cos_t, sin_t, seeds4, (cloud4, frm4, cKDTree(pts4), None), limit=limit)
+            seeds.n_tried += seeds4.n_tried
     n_found, n_hyp = state["found"], state["hyp"]
 
     timings["total"] = time.perf_counter() - t_start
@@ -252,6 +276,7 @@ def sample_grasps(
         n_seeds=seeds.n_tried,
         n_hypotheses=n_hyp,
         completed=completed,
+        from_edges=np.arange(n_found) >= n_before_edges,
     )
 
 

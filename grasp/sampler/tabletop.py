@@ -8,7 +8,8 @@ and ``viewpoint``).
    ``config.second_mirror``) and the space the cameras saw
    (:class:`~grasp.sampler.completion.Visibility`, hands must stay in it, or in the space whose
    mirror image they saw: ``config.mirror_visibility``);
-3. walls under the outline of low parts (:func:`~grasp.sampler.completion.support_walls`);
+3. walls under the outline of low parts (:func:`~grasp.sampler.completion.support_walls`), and
+   apart, a band under the edges of low plates for the sampler's last pass;
 4. the union thinned to one point per ``config.voxel`` cube (observed points first).
 
 Normals of the observed points are estimated on the full input (before thinning), mirrored for
@@ -44,6 +45,8 @@ class TabletopCloud:
     table: Table
     visibility: Visibility | None
     grid: np.ndarray | None
+    edges: np.ndarray | None = None  # (E, 3) the band under low plates' outlines (config.edge_band), thinned
+    edge_normals: np.ndarray | None = None  # (E, 3) their level, outward normals
 
     @property
     def added(self) -> np.ndarray:
@@ -95,6 +98,13 @@ def prepare(pts: np.ndarray, normals: np.ndarray | None, table, viewpoint, cfg: 
             normals = np.concatenate([normals, wall_n])
             pts = np.concatenate([pts, walls])
             kind = np.concatenate([kind, np.full(len(walls), WALL, np.int8)])
+    edges = edge_n = None
+    if cfg.edge_band > 0 and cfg.edge_grasps > 0 and cfg.support_walls > 0:
+        edges, edge_n = support_walls(pts, tab.normal, tab.offset, normals, max_height=cfg.support_walls,
+                                      bottom=cfg.table_clearance / 2, plate_edges=cfg.edge_band)
+        if cfg.voxel > 0 and len(edges):
+            keep = _voxel_first(edges, np.zeros(len(edges), np.int8), cfg.voxel)
+            edges, edge_n = edges[keep], edge_n[keep]
     if vis is not None and (kind != OBSERVED).any():
         vis.footprint(pts)  # the completion's far side is under the object too
     if cfg.voxel > 0:
@@ -102,4 +112,4 @@ def prepare(pts: np.ndarray, normals: np.ndarray | None, table, viewpoint, cfg: 
         pts, normals, kind = pts[keep], normals[keep], kind[keep]
     if len(pts) != len(tab.heights):
         tab = Table(tab.plane, pts, hand, cfg.table_clearance, cfg.table_retreat)
-    return TabletopCloud(pts, normals, kind, tab, vis, grid)
+    return TabletopCloud(pts, normals, kind, tab, vis, grid, edges, edge_n)

@@ -110,6 +110,35 @@ def test_walls_stand_under_a_rounded_handle_but_not_under_a_raised_plate():
     plate = np.c_[gx.ravel(), gy.ravel(), np.full(gx.size, 0.008)]  # a blade held 8 mm over the table
     none, _ = support_walls(plate, np.array([0, 0, 1.0]), 0.0, estimate_normals(plate))
     assert len(none) == 0
+    # apart, for the sampler's last pass: a band under the plate's edges, none under the rod
+    band, band_n = support_walls(plate, np.array([0, 0, 1.0]), 0.0, estimate_normals(plate), plate_edges=0.004)
+    assert len(band) > 0 and np.abs(band_n[:, 2]).max() < 1e-6
+    assert band[:, 2].min() >= 0.004 - 1e-9 and band[:, 2].max() < 0.008
+    edge = np.maximum(np.abs(band[:, 0]) / 0.05, np.abs(band[:, 1]) / 0.012)  # on the outline, pointing out
+    assert edge.min() > 0.9 and (np.sum(band[:, :2] * band_n[:, :2], axis=1) > 0).all()
+    rod_band = support_walls(rod, np.array([0, 0, 1.0]), 0.0, estimate_normals(rod), plate_edges=0.004)[0]
+    assert (np.abs(rod_band[:, 0]) > 0.045).all()  # at most at the rod's cut ends, not along its sides
+
+
+def test_the_edge_pass_pinches_a_raised_plate_that_no_other_hand_holds():
+    from grasp.errors import NoGraspsError
+    from grasp.geometry import DEFAULT_HAND
+    from grasp.sampler import SamplerConfig, sample_grasps
+
+    rng = np.random.default_rng(0)
+    # the top of a 3 mm blade, 24 mm wide, 8 mm over the table, as a camera above sees it (thinned
+    # to the 3 mm cubes of the tabletop pipeline)
+    plate = np.c_[rng.uniform(-0.05, 0.05, 3000), rng.uniform(-0.012, 0.012, 3000), 0.008 + rng.normal(0, 2e-4, 3000)]
+    table = np.array([0, 0, 1.0, 0])
+    with pytest.raises(NoGraspsError):
+        sample_grasps(plate, n=60, seed=0, table=table, config=SamplerConfig(edge_grasps=0, voxel=0.003))
+    found = sample_grasps(plate, n=60, seed=0, table=table, config=SamplerConfig(edge_grasps=20, voxel=0.003))
+    assert 0 < len(found.poses) <= 25  # edge_grasps, or 25 in all where nothing else was found
+    assert found.from_edges.all()
+    closing = found.poses[:, :3, 1]
+    assert np.abs(closing[:, 1]).min() > 0.9  # across the plate's width
+    tips = found.poses[:, :3, 3] + DEFAULT_HAND.tip_x * found.poses[:, :3, 0]
+    assert tips[:, 2].min() > 0.0 and (np.abs(found.poses[:, :3, 3][:, 1]) < 0.012).all()
 
 
 def test_covering_selection_reaches_every_region_with_candidates():
@@ -231,8 +260,11 @@ def test_when_the_symmetry_blocks_every_hand_the_search_goes_on_without_it(knife
     from grasp.realobjects.capture import tabletop_capture
 
     cap = tabletop_capture(knife, seed=9)  # a pose whose best mirror plane is wrong: its points block the handle
-    strict = tabletop_candidates(cap.cloud, viewpoint=cap.cameras, seed=9, config=tabletop_config(widen_seed_factor=0))
+    strict = tabletop_candidates(cap.cloud, viewpoint=cap.cameras, seed=9,
+                                 config=tabletop_config(widen_seed_factor=0, edge_grasps=0))
     c = tabletop_candidates(cap.cloud, viewpoint=cap.cameras, seed=9)
     assert len(strict.kept) < 25 <= len(c.kept)
     res = knife_checker.check(c.sampled.poses, cap.object_pose)
-    assert res.table_free.all() and res.good.mean() >= 0.9
+    # the widened and the unmirrored passes' grasps (the edge pass's, on the blade, mostly fail: README)
+    assert res.table_free.all() and res.good[~c.sampled.from_edges].mean() >= 0.9
+    assert 0 < c.sampled.from_edges.sum() <= 10 and not c.sampled.from_edges[:-c.sampled.from_edges.sum()].any()
