@@ -8,7 +8,8 @@ random pose (one simulated single-view capture, as bench_real_objects.py) and ea
 sampling with the camera centre, 50 kept for coverage) then the model's scores for the task; the
 part the best-scored grasp holds is judged on the full mesh (grasp.realobjects.checks: the part of
 most of the surface between the fingers). A case counts as right when that part is one a person
-uses for the task. Beside it:
+uses for the task (the part only: "right and good" also asks the chosen grasp to be collision-free
+and antipodal on the mesh). Beside it:
 
 - chance: the share of the kept candidates on a right part (what a random candidate scores);
 - reachable: cases where at least one kept candidate lies on a right part (the sampler's bound);
@@ -64,8 +65,10 @@ def judge_capture(name, obj, checker, pose, models: dict, n_kept: int) -> list[d
         c = tabletop_candidates(cap.cloud, n_kept=n_kept, seed=pose, viewpoint=cap.cameras)
     except GraspError as exc:
         return [{"model": run, "object": name, "pose": pose, "task": t, "error": str(exc), "right": False,
-                 "chance": 0.0, "reachable": False, "blind_right": False} for run in models for t in tasks]
-    held = checker.check(c.poses, cap.object_pose).held_part  # (K,) part index, -1 none
+                 "right_good": False, "chance": 0.0, "reachable": False, "blind_right": False}
+                for run in models for t in tasks]
+    res = checker.check(c.poses, cap.object_pose)
+    held, good = res.held_part, res.good  # (K,) part index (-1 none), collision-free and antipodal on the mesh
     names = np.array([obj.part_names[i] if i >= 0 else "" for i in held])
     rows = []
     for run, model in models.items():
@@ -75,6 +78,7 @@ def judge_capture(name, obj, checker, pose, models: dict, n_kept: int) -> list[d
             others = [best[u] for u in tasks if u != t]
             rows.append({"model": run, "object": name, "pose": pose, "task": t,
                          "best_part": str(names[best[t]]) or None, "right": bool(ok[best[t]]),
+                         "right_good": bool(ok[best[t]] and good[best[t]]),
                          "chance": float(ok.mean()), "reachable": bool(ok.any()),
                          "blind_right": float(np.mean([ok[i] for i in others])) if others else float("nan")})
     return rows
@@ -83,6 +87,7 @@ def judge_capture(name, obj, checker, pose, models: dict, n_kept: int) -> list[d
 def summarise(rows: list[dict]) -> dict:
     blind = [r["blind_right"] for r in rows if r["blind_right"] == r["blind_right"]]
     return {"cases": len(rows), "right": float(np.mean([r["right"] for r in rows])),
+            "right_good": float(np.mean([r.get("right_good", False) for r in rows])),
             "chance": float(np.mean([r["chance"] for r in rows])),
             "reachable": float(np.mean([r["reachable"] for r in rows])),
             "task_blind": float(np.mean(blind)) if blind else float("nan"),
@@ -127,7 +132,8 @@ def main() -> None:
             by_task.setdefault(r["task"], []).append(r)
         pooled = summarise(mine)
         print(f"{'all':<26} {pooled['cases']:5d} {pooled['right']:6.1%} {pooled['chance']:6.1%} "
-              f"{pooled['reachable']:9.1%} {pooled['task_blind']:10.1%}   (target right >= {TARGET:.0%})")
+              f"{pooled['reachable']:9.1%} {pooled['task_blind']:10.1%}   (target right >= {TARGET:.0%}); "
+              f"right and good on the mesh {pooled['right_good']:.1%}")
         for t, rs in sorted(by_task.items()):
             s = summarise(rs)
             print(f"  task {t:<19} {s['cases']:5d} {s['right']:6.1%} {s['chance']:6.1%} {s['reachable']:9.1%}")
