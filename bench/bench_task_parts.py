@@ -9,7 +9,9 @@ sampling with the camera centre, 50 kept for coverage) then the model's scores f
 part the best-scored grasp holds is judged on the full mesh (grasp.realobjects.checks: the part of
 most of the surface between the fingers). A case counts as right when that part is one a person
 uses for the task (the part only: "right and good" also asks the chosen grasp to be collision-free
-and antipodal on the mesh). Beside it:
+and antipodal on the mesh). Both also with the grasps of the sampler's edge pass
+(``GraspSamples.from_edges``: on the unseen edges of low plates, often failing) ranked after the
+others ("edges last"), as ``tog infer --edges-last`` does. Beside it:
 
 - chance: the share of the kept candidates on a right part (what a random candidate scores);
 - reachable: cases where at least one kept candidate lies on a right part (the sampler's bound);
@@ -71,14 +73,20 @@ def judge_capture(name, obj, checker, pose, models: dict, n_kept: int) -> list[d
     held, good = res.held_part, res.good  # (K,) part index (-1 none), collision-free and antipodal on the mesh
     names = np.array([obj.part_names[i] if i >= 0 else "" for i in held])
     rows = []
+    edge = c.sampled.from_edges[c.kept] if c.sampled.from_edges is not None else np.zeros(len(c.kept), bool)
     for run, model in models.items():
-        best = {t: int(np.argmax(model.score(c.object_cloud, c.poses, t, cls, seed=pose))) for t in tasks}
+        scores = {t: model.score(c.object_cloud, c.poses, t, cls, seed=pose) for t in tasks}
+        best = {t: int(np.argmax(s)) for t, s in scores.items()}
+        # the edge pass's grasps ranked after the others (where there are others)
+        last = {t: int(np.argmax(np.where(edge, -np.inf, s))) if not edge.all() else best[t] for t, s in scores.items()}
         for t, parts in tasks.items():
             ok = np.isin(names, parts)  # (K,) kept candidate on a right part
             others = [best[u] for u in tasks if u != t]
             rows.append({"model": run, "object": name, "pose": pose, "task": t,
                          "best_part": str(names[best[t]]) or None, "right": bool(ok[best[t]]),
                          "right_good": bool(ok[best[t]] and good[best[t]]),
+                         "edge_chosen": bool(edge[best[t]]),
+                         "right_edges_last": bool(ok[last[t]]), "right_good_edges_last": bool(ok[last[t]] and good[last[t]]),
                          "chance": float(ok.mean()), "reachable": bool(ok.any()),
                          "blind_right": float(np.mean([ok[i] for i in others])) if others else float("nan")})
     return rows
@@ -88,6 +96,9 @@ def summarise(rows: list[dict]) -> dict:
     blind = [r["blind_right"] for r in rows if r["blind_right"] == r["blind_right"]]
     return {"cases": len(rows), "right": float(np.mean([r["right"] for r in rows])),
             "right_good": float(np.mean([r.get("right_good", False) for r in rows])),
+            "edge_chosen": float(np.mean([r.get("edge_chosen", False) for r in rows])),
+            "right_edges_last": float(np.mean([r.get("right_edges_last", False) for r in rows])),
+            "right_good_edges_last": float(np.mean([r.get("right_good_edges_last", False) for r in rows])),
             "chance": float(np.mean([r["chance"] for r in rows])),
             "reachable": float(np.mean([r["reachable"] for r in rows])),
             "task_blind": float(np.mean(blind)) if blind else float("nan"),
@@ -133,10 +144,14 @@ def main() -> None:
         pooled = summarise(mine)
         print(f"{'all':<26} {pooled['cases']:5d} {pooled['right']:6.1%} {pooled['chance']:6.1%} "
               f"{pooled['reachable']:9.1%} {pooled['task_blind']:10.1%}   (target right >= {TARGET:.0%}); "
-              f"right and good on the mesh {pooled['right_good']:.1%}")
+              f"right and good on the mesh {pooled['right_good']:.1%}; an edge-pass grasp chosen in "
+              f"{pooled['edge_chosen']:.1%}; with those ranked last: right {pooled['right_edges_last']:.1%}, right and "
+              f"good {pooled['right_good_edges_last']:.1%}")
         for t, rs in sorted(by_task.items()):
             s = summarise(rs)
-            print(f"  task {t:<19} {s['cases']:5d} {s['right']:6.1%} {s['chance']:6.1%} {s['reachable']:9.1%}")
+            print(f"  task {t:<19} {s['cases']:5d} {s['right']:6.1%} {s['chance']:6.1%} {s['reachable']:9.1%}"
+                  f"   right and good {s['right_good']:6.1%}; edges last: right {s['right_edges_last']:6.1%}, "
+                  f"right and good {s['right_good_edges_last']:6.1%}")
         docs[run] = {"pooled": pooled, "objects": per, "tasks": {t: summarise(rs) for t, rs in by_task.items()},
                      "median_chance": statistics.median(r["chance"] for r in mine) if mine else None}
     doc = {"runs": docs, "poses": args.poses, "load_average": os.getloadavg()[0], "rows": rows}

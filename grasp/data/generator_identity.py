@@ -10,7 +10,8 @@ old one. The digest covers:
   or adding a module needs no list to be kept by hand;
 - the shipped ontology (the classes, their instance counts and Used-For edges plan the objects);
 - the preset's parameters and the seed;
-- the versions of the libraries whose floating-point results enter the data (numpy, scipy, open3d).
+- the versions of the libraries whose floating-point results enter the data (numpy, scipy, open3d,
+  numba: the sampler's compiled loops).
 
 Everything read here is plain text: computing the digest imports nothing heavy.
 """
@@ -24,7 +25,7 @@ from pathlib import Path
 
 ROOT_MODULE = "grasp.data.procedural"
 PACKAGE = "grasp"  # only this package's own modules are followed
-NUMERIC_LIBRARIES = ("numpy", "scipy", "open3d-cpu", "open3d")
+NUMERIC_LIBRARIES = ("numpy", "scipy", "open3d-cpu", "open3d", "numba")
 
 
 def _module_file(name: str, root: Path) -> Path | None:

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from grasp.geometry import HandGeometry
+from grasp.sampler import kernels
 from grasp.sampler.config import SamplerConfig
 from grasp.sampler.ragged import BIG, project, seg_min, segments, take_rows
 from grasp.sampler.table import TableTerms
@@ -25,7 +26,10 @@ class Hands:
     ``(H,)``, hid ``(T,)``. What only the antipodal test needs (height z, normals in the hand frame,
     trust) is gathered for the few elements that need it: ``take_z(el) -> (k,)`` and
     ``take(el) -> (N (3, k), trusted (k,))``. ``table``: the support plane's terms per hand
-    (:class:`~grasp.sampler.table.TableTerms`), None without a table.
+    (:class:`~grasp.sampler.table.TableTerms`), None without a table. ``z_source``: where the
+    heights come from, for the compiled loops (:func:`~grasp.sampler.kernels.closing_bands`):
+    ``(z (M,) float32, map (T,) int or None, mod)``, the height of element ``i`` being
+    ``z[map[i]]``, ``z[i % mod]`` (``mod > 0``) or ``z[i]``; None: ``take_z`` of all elements.
     """
 
     X: np.ndarray
@@ -35,10 +39,16 @@ class Hands:
     gather: object
     take_z: object
     table: TableTerms | None = None
+    z_source: tuple | None = None
 
     @property
     def n_hands(self) -> int:
         return len(self.starts)
+
+    def heights(self) -> tuple[np.ndarray, np.ndarray, int]:
+        """``(z, map, mod)`` of :attr:`z_source` (an empty map for none)."""
+        z, zmap, mod = self.z_source if self.z_source is not None else (self.take_z(np.arange(len(self.X))), None, 0)
+        return z, (np.zeros(0, np.int64) if zmap is None else zmap), int(mod)
 
     def take(self, el: np.ndarray):
         return self.gather(el)
@@ -66,6 +76,7 @@ class Placer:
 
         self.win_c = window(c - self.inner, c + self.inner)
         self.win_f = (window(c - self.outer, c - self.inner), window(c + self.inner, c + self.outer))
+        self._windows = tuple(np.stack(w).astype(np.int64) for w in (self.win_c, *self.win_f))  # (2, L) each
         widths = [w[1] - w[0] + 1 for w in (self.win_c, *self.win_f)]
         self.levels = int(np.floor(np.log2(max(int(np.max(x)) for x in widths))))
 
@@ -85,16 +96,20 @@ class Placer:
         none keeps the seed between the jaws)."""
         H, nb, cfg = hands.n_hands, self.n_bins, self.cfg
         # bins 1..nb are real; 0 and nb + 1 collect the points beyond the search range
-        u = np.clip((hands.Y + _F(self.y_max + cfg.bin_size)) * _F(1.0 / cfg.bin_size), 0, nb + 1).astype(np.int32)
-        u += hands.hid.astype(np.int32) * np.int32(nb + 2)
-        hist = np.full(H * (nb + 2), BIG, np.float32)
-        np.minimum.at(hist, u, hands.X)
-        table = [hist.reshape(H, nb + 2)[:, 1 : nb + 1]]
-        for lev in range(1, self.levels + 1):
-            s = 1 << (lev - 1)
-            table.append(np.minimum(table[-1][:, :-s], table[-1][:, s:]))
-        min_c = self._window_min(table, self.win_c)
-        min_f = np.minimum(self._window_min(table, self.win_f[0]), self._window_min(table, self.win_f[1]))
+        shift, inv_bin = _F(self.y_max + cfg.bin_size), _F(1.0 / cfg.bin_size)
+        if kernels.enabled():
+            min_c, min_f = kernels.window_minima(hands.X, hands.Y, hands.starts, shift, inv_bin, nb, BIG, *self._windows)
+        else:
+            u = np.clip((hands.Y + shift) * inv_bin, 0, nb + 1).astype(np.int32)
+            u += hands.hid.astype(np.int32) * np.int32(nb + 2)
+            hist = np.full(H * (nb + 2), BIG, np.float32)
+            np.minimum.at(hist, u, hands.X)
+            table = [hist.reshape(H, nb + 2)[:, 1 : nb + 1]]
+            for lev in range(1, self.levels + 1):
+                s = 1 << (lev - 1)
+                table.append(np.minimum(table[-1][:, :-s], table[-1][:, s:]))
+            min_c = self._window_min(table, self.win_c)
+            min_f = np.minimum(self._window_min(table, self.win_f[0]), self._window_min(table, self.win_f[1]))
         depth = self.depth(min_c, min_f)
         feasible = depth >= _F(-self.hand.tip_x)
         if hands.table is not None:  # the support plane bounds the depth of every placement
@@ -119,11 +134,15 @@ class Placer:
         ``(H,) float``, lateral coordinates relative to the jaws' centre ``(T,) float32`` and
         ``(T,) bool`` outside the closing lane (the closing region, grown by the margin, is the
         rest up to ``depth + tip_x + margin``)."""
-        rel = hands.Y - yc.astype(np.float32)[hands.hid]
-        ar = np.abs(rel)
-        out_c = ar >= _F(self.inner)
-        min_c = seg_min(np.where(out_c, BIG, hands.X), hands.starts)
-        min_f = seg_min(np.where(out_c & (ar <= _F(self.outer)), hands.X, BIG), hands.starts)
+        if kernels.enabled():
+            rel, out_c, min_c, min_f = kernels.lane_minima(hands.X, hands.Y, hands.starts, yc.astype(np.float32),
+                                                           _F(self.inner), _F(self.outer), BIG)
+        else:
+            rel = hands.Y - yc.astype(np.float32)[hands.hid]
+            ar = np.abs(rel)
+            out_c = ar >= _F(self.inner)
+            min_c = seg_min(np.where(out_c, BIG, hands.X), hands.starts)
+            min_f = seg_min(np.where(out_c & (ar <= _F(self.outer)), hands.X, BIG), hands.starts)
         depth = self.depth(min_c, min_f)
         if hands.table is not None:  # deepest free of the table too; none: -BIG
             lo, hi = hands.table.limits(yc)
@@ -155,6 +174,12 @@ class PreparedCloud:
         these point ids ``(Q,)`` (ascending; default all). Returns ``(group ids (M,), point ids
         (M,), u (M,), v (M,), z (M,))``, float32 coordinates, group-major; the values of a pair do
         not depend on which groups or points were asked for."""
+        if kernels.enabled():
+            shift = np.einsum("gi,gi->g", height, origin).astype(np.float32)
+            ids = np.zeros(0, np.int64) if points is None else np.asarray(points, np.int64)
+            return kernels.slab_points(self.pts32T, ids, origin.astype(np.float32), height.astype(np.float32), shift,
+                                       U.astype(np.float32), V.astype(np.float32), _F(self.slab_half),
+                                       _F(self.reach2 if reach else self.corridor2))
         P, o32 = self.pts32, origin.astype(np.float32)
         PT = self.pts32T if points is None else self.pts32T[:, points]
         z = project(height.astype(np.float32), PT)
@@ -175,11 +200,28 @@ class PreparedCloud:
         """Hands with their own frames ``axes`` ``(K, 3, 3)`` (rows x, y, z) at ``origin`` ``(K, 3)``
         (float32 height of the whole cloud in chunks of hands, then x and y of the slab only);
         ``table``: the support plane (:class:`~grasp.sampler.table.Table`) or None."""
-        P = self.pts32
         A = axes.astype(np.float32)
         o32 = origin.astype(np.float32)
+        if kernels.enabled():
+            off = np.einsum("kji,ki->kj", A, o32)  # (K, 3) origin in each frame
+            g, p, X, Y, Z = kernels.frame_points(self.pts32T, np.ascontiguousarray(A), off, _F(self.slab_half),
+                                                 _F(self.x_reach), _F(self.y_reach), _F(self.corridor2))
+        else:
+            g, p, X, Y, Z = self._seen(A, o32, chunk)
+        starts, _ = segments(np.bincount(g, minlength=len(origin)))
+        nrm, tr = self.nrm32, self.trusted
+
+        def gather(el):
+            return np.einsum("ei,eji->je", take_rows(nrm, p[el]), take_rows(A, g[el])), tr[p[el]]
+
+        terms = None if table is None else table.terms(origin, axes[:, 0], axes[:, 1], axes[:, 2])
+        return Hands(X, Y, starts, g, gather, Z.__getitem__, terms, (Z, None, 0))
+
+    def _seen(self, A: np.ndarray, o32: np.ndarray, chunk: int):
+        """numpy reference of :func:`~grasp.sampler.kernels.frame_points`: ``(hand, point, X, Y, Z)``."""
+        P = self.pts32
         ks, ps, Xs, Ys, Zs = [], [], [], [], []
-        for s in range(0, len(origin), chunk):
+        for s in range(0, len(o32), chunk):
             a, o = A[s : s + chunk], o32[s : s + chunk]
             off = np.einsum("kji,ki->kj", a, o)  # (k, 3) origin in each frame
             Zk = project(a[:, 2], self.pts32T)
@@ -191,12 +233,4 @@ class PreparedCloud:
             Y = np.einsum("mi,mi->m", q, take_rows(a[:, 1], k)) - off[k, 1]
             keep = (X <= _F(self.x_reach)) & (np.abs(Y) <= _F(self.y_reach)) & (X * X + Y * Y + z * z <= _F(self.corridor2))
             ks.append(k[keep] + s), ps.append(p[keep]), Xs.append(X[keep]), Ys.append(Y[keep]), Zs.append(z[keep])
-        g, p, X, Y, Z = (np.concatenate(x) for x in (ks, ps, Xs, Ys, Zs))
-        starts, _ = segments(np.bincount(g, minlength=len(origin)))
-        nrm, tr = self.nrm32, self.trusted
-
-        def gather(el):
-            return np.einsum("ei,eji->je", take_rows(nrm, p[el]), take_rows(A, g[el])), tr[p[el]]
-
-        terms = None if table is None else table.terms(origin, axes[:, 0], axes[:, 1], axes[:, 2])
-        return Hands(X, Y, starts, g, gather, Z.__getitem__, terms)
+        return tuple(np.concatenate(x) for x in (ks, ps, Xs, Ys, Zs))

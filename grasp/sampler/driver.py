@@ -10,7 +10,7 @@ import numpy as np
 
 from grasp.errors import CloudError, NoGraspsError
 from grasp.geometry import DEFAULT_HAND, HandGeometry
-from grasp.sampler import tabletop
+from grasp.sampler import kernels, tabletop
 from grasp.sampler.collision import Hands, Placer, PreparedCloud
 from grasp.sampler.config import STAGES, GraspSamples, SamplerConfig
 from grasp.sampler.evaluate import evaluate
@@ -350,7 +350,8 @@ def _first_pass(cloud: PreparedCloud, frame_normals, tree, idx, cfg, placer, han
         co, so = cf[o], sf[o]
         return np.stack([-co * a - so * b, -co * b + so * a, nh]), cloud.trusted[p[mm]]
 
-    hands = Hands(X, Y, starts, hid, gather, take_z, terms)
+    z_source = (z, None, M) if table is None else (z, m_el, 0)  # take_z, for the compiled loops
+    hands = Hands(X, Y, starts, hid, gather, take_z, terms, z_source)
     owner, ok, dv_, yc_, q, target, shallow, ext_ = evaluate(hands, placer, cfg, hand, clock, recentre=False,
                                                             tips=cfg.shallow_tips, extents=True)
     if hh is not None:
@@ -411,6 +412,11 @@ def _hand_coordinates(hh, g, du, dv, G: int, cf, sf):
     (T,)``, ``m_el (T,)`` (the slab element of each), ``bounds (O + 1,)`` (the element range of
     each orientation of ``cf, sf`` ``(O,)``)."""
     O = len(cf)
+    if kernels.enabled():
+        X, Y, starts, hid, m_el = kernels.hand_points(hh, G, g, du, dv, cf, sf)
+        o_h = hh // G
+        bounds = np.concatenate([starts, [len(hid)]])[np.searchsorted(o_h, np.arange(O + 1))]
+        return X, Y, starts, hid, m_el, bounds
     counts_g = np.bincount(g, minlength=G)
     starts_g, _ = segments(counts_g)
     o_h, g_h = np.divmod(hh, G)

@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from grasp.geometry import HandGeometry
+from grasp.sampler import kernels
 from grasp.sampler.antipodal import antipodal_test
 from grasp.sampler.collision import Hands, Placer
 from grasp.sampler.config import SamplerConfig
@@ -68,9 +69,46 @@ def evaluate(hands: Hands, placer: Placer, cfg: SamplerConfig, hand: HandGeometr
             ok_s &= d_s >= lo
         own = np.flatnonzero(ok_s)
         sets.append((own, np.full(len(own), d_s)))
-    # the deepest hand's closing region is scanned once; a shallower variant's is a subset of it
-    reach = np.full(H, -BIG, np.float32)
+    owner = np.concatenate([s[0] for s in sets])
+    dv = np.concatenate([s[1] for s in sets]).astype(float)
+    shallow = np.arange(len(owner)) >= len(sets[0][0])
+    V = len(owner)
+    reach = np.full(H, -BIG, np.float32)  # the deepest hand's closing region holds its shallower copies'
     reach[sets[0][0]] = sets[0][1] + tip + m
+    if kernels.enabled():
+        limit = np.concatenate([reach[sets[0][0]]] + [np.full(len(own), _F(d[0] + tip + m) if len(d) else _F(-BIG), np.float32)
+                                                     for own, d in sets[1:]])
+        z, zmap, zmod = hands.heights()
+        good, lo, hi, el, sub, x_b, r_b, z_b = kernels.closing_bands(
+            X, rel, out_c, z, zmap, zmod, st, reach, owner, limit, (dv + tip).astype(np.float32), _F(hand.hand_height / 2.0),
+            cfg.min_support, _F(max(cfg.contact_band, cfg.first_touch)))
+        lo, hi = lo[good], hi[good]
+    else:
+        good, lo, hi, el, sub, x_b, r_b, z_b = _closing_bands(hands, rel, out_c, reach, sets, hand, cfg)
+    clock.lap("collision")
+    ok, quality, target = np.zeros(V, bool), np.zeros(V), np.zeros((V, 3))
+    extent = np.full((V, 2), np.nan, np.float32) if extents else None
+    if good.any():  # only the points near each jaw's extreme matter from here on
+        if extents:
+            extent[good] = np.stack([lo, hi], 1)
+        starts, _ = segments(np.bincount(sub, minlength=int(good.sum())))
+        N, tr = hands.take(el)
+        ok_g, q_g, t_g = antipodal_test(x_b, r_b, z_b, N, tr, lo[sub], hi[sub], starts, sub, cfg)
+        ok[good], quality[good], target[good] = ok_g, q_g, t_g
+    clock.lap("antipodal")
+    if extents:
+        return owner, ok, dv, yc[owner], quality, target, shallow, extent
+    return owner, ok, dv, yc[owner], quality, target, shallow
+
+
+def _closing_bands(hands: Hands, rel, out_c, reach, sets, hand: HandGeometry, cfg: SamplerConfig):
+    """numpy reference of :func:`grasp.sampler.kernels.closing_bands` for the variants ``sets``
+    (``[(owner hands, depths)]``, the deepest hands first, ``reach (H,)`` their closing regions'
+    depth): ``good (V,)``, the good variants' extents ``lo, hi``, and their band points (element
+    ids, rank of their variant among the good ones, ``x, rel, z``)."""
+    H, X, hid = hands.n_hands, hands.X, hands.hid
+    tip, m = hand.tip_x, cfg.margin
+    # the deepest hand's closing region is scanned once; a shallower variant's is a subset of it
     el0 = np.flatnonzero(~out_c & (X <= reach[hid]))
     h0, x0, r0, z0 = hid[el0], X[el0], rel[el0], hands.take_z(el0)
     zin0 = np.abs(z0) <= _F(hand.hand_height / 2.0)
@@ -87,35 +125,23 @@ def evaluate(hands: Hands, placer: Placer, cfg: SamplerConfig, hand: HandGeometr
         sels.append(sel)
         vids.append(v)
         off_v += len(own)
-    owner = np.concatenate([s[0] for s in sets])
     dv = np.concatenate([s[1] for s in sets]).astype(float)
-    shallow = np.arange(len(owner)) >= len(sets[0][0])
     sel, vid = np.concatenate(sels), np.concatenate(vids)
-    V = len(owner)
+    V = len(dv)
     inside = zin0[sel] & (x0[sel] <= (dv + tip).astype(np.float32)[vid])
     good = np.bincount(vid[inside], minlength=V) >= cfg.min_support
-    clock.lap("collision")
-    ok, quality, target = np.zeros(V, bool), np.zeros(V), np.zeros((V, 3))
-    extent = np.full((V, 2), np.nan, np.float32) if extents else None
-    if good.any():  # only the points near each jaw's extreme matter from here on
-        k = good[vid]
-        sel, vid = sel[k], vid[k]
-        gid = np.cumsum(good) - 1
-        sub = gid[vid]
-        starts, _ = segments(np.bincount(sub, minlength=int(good.sum())))
-        r = r0[sel]
-        lo, hi = seg_min(r, starts), seg_max(r, starts)
-        if extents:
-            extent[good] = np.stack([lo, hi], 1)
-        band = _F(max(cfg.contact_band, cfg.first_touch))
-        k = np.flatnonzero((r <= (lo + band)[sub]) | (r >= (hi - band)[sub]))
-        sel, sub, r = sel[k], sub[k], r[k]
-        lo, hi = lo[sub], hi[sub]
-        starts, _ = segments(np.bincount(sub, minlength=int(good.sum())))
-        N, tr = hands.take(el0[sel])
-        ok_g, q_g, t_g = antipodal_test(x0[sel], r, z0[sel], N, tr, lo, hi, starts, sub, cfg)
-        ok[good], quality[good], target[good] = ok_g, q_g, t_g
-    clock.lap("antipodal")
-    if extents:
-        return owner, ok, dv, yc[owner], quality, target, shallow, extent
-    return owner, ok, dv, yc[owner], quality, target, shallow
+    if not good.any():
+        e = np.zeros(0, np.int64)
+        f = np.zeros(0, np.float32)
+        return good, f, f, e, e, f, f, f
+    k = good[vid]
+    sel, vid = sel[k], vid[k]
+    gid = np.cumsum(good) - 1
+    sub = gid[vid]
+    starts, _ = segments(np.bincount(sub, minlength=int(good.sum())))
+    r = r0[sel]
+    lo, hi = seg_min(r, starts), seg_max(r, starts)
+    band = _F(max(cfg.contact_band, cfg.first_touch))
+    k = np.flatnonzero((r <= (lo + band)[sub]) | (r >= (hi - band)[sub]))
+    sel, sub, r = sel[k], sub[k], r[k]
+    return good, lo, hi, el0[sel], sub, x0[sel], r, z0[sel]
