@@ -11,7 +11,7 @@ most of the surface between the fingers). A case counts as right when that part 
 uses for the task (the part only: "right and good" also asks the chosen grasp to be collision-free
 and antipodal on the mesh). Both also with the grasps of the sampler's edge pass
 (``GraspSamples.from_edges``: on the unseen edges of low plates, often failing) ranked after the
-others ("edges last"), as ``tog infer --edges-last`` does. Beside it:
+others ("edges last"; measured, not done by `tog infer`: it changed little). Beside it:
 
 - chance: the share of the kept candidates on a right part (what a random candidate scores);
 - reachable: cases where at least one kept candidate lies on a right part (the sampler's bound);

@@ -185,11 +185,8 @@ def remove_plane(
     tall). Raises :class:`CloudError` when fewer than ``min_points`` points are left off the plane
     (everything lies on one plane).
     """
-    import open3d as o3d
-
     arr = validate_cloud(cloud, min_points=min_points)
-    o3d.utility.random.seed(int(seed))
-    model, inliers = _to_o3d(arr).segment_plane(float(distance), 3, int(iterations))
+    model, inliers = ransac_plane(arr[:, :3], float(distance), int(iterations), seed=seed)
     if len(inliers) < min_fraction * len(arr):
         return arr, None
     keep = np.ones(len(arr), bool)
@@ -208,19 +205,51 @@ def remove_plane(
     return arr[keep], np.asarray(model, float)
 
 
-def refine_plane(points: np.ndarray, plane: np.ndarray, distance: float, iterations: int = 3) -> np.ndarray:
+def ransac_plane(points: np.ndarray, distance: float, iterations: int = 500, seed: int = 0,
+                 score_points: int = 8000) -> tuple[np.ndarray, np.ndarray]:
+    """The plane through three of ``points`` ``(N, 3)`` that most points lie within ``distance``
+    of, over ``iterations`` random triples (scored on a random subset of ``score_points``):
+    ``(plane (4,) with a unit normal, inlier ids (K,))``. numpy and one seeded generator, so the
+    same cloud and ``seed`` give the same plane on every run (open3d's ``segment_plane`` is
+    threaded and draws differently from run to run even with its seed set)."""
+    rng = np.random.default_rng(seed)
+    n_pts = len(points)
+    score = points if n_pts <= score_points else points[rng.choice(n_pts, score_points, replace=False)]
+    tri = points[rng.integers(0, n_pts, size=(iterations, 3))]  # (I, 3, 3)
+    normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    length = np.linalg.norm(normal, axis=1)
+    ok = length > 1e-12  # three distinct, non-collinear points
+    if not ok.any():
+        return np.array([0.0, 0.0, 1.0, 0.0]), np.zeros(0, np.int64)
+    normal = normal[ok] / length[ok, None]
+    offset = -np.einsum("ij,ij->i", normal, tri[ok, 0])
+    counts = np.zeros(len(normal), np.int64)
+    for s in range(0, len(normal), 64):  # (S, 64) distances at a time
+        counts[s : s + 64] = (np.abs(score @ normal[s : s + 64].T + offset[s : s + 64]) <= distance).sum(0)
+    best = int(np.argmax(counts))
+    plane = np.r_[normal[best], offset[best]]
+    return plane, np.flatnonzero(np.abs(points @ plane[:3] + plane[3]) <= distance)
+
+
+def refine_plane(points: np.ndarray, plane: np.ndarray, distance: float, iterations: int = 30) -> np.ndarray:
     """Least-squares refit of ``plane`` ``(4,)`` on the ``points`` ``(N, 3)`` within ``distance`` of
-    it (repeated): a better fit than RANSAC's three points, and the same plane whatever sample
-    open3d's threaded RANSAC happened to draw. Returns the unit-normal ``(4,)`` plane."""
+    it, repeated until those points no longer change (at most ``iterations`` times): a better fit
+    than RANSAC's three points. Nearby starts usually settle on the same plane, not always (points
+    right at ``distance`` may settle in or out): :func:`ransac_plane` is what makes the plane
+    reproducible. Returns the unit-normal ``(4,)`` plane, its normal on the side of ``plane``'s."""
     p = np.asarray(plane, float) / np.linalg.norm(plane[:3])
+    sign = 1.0
+    mask = None
     for _ in range(iterations):
-        near = points[np.abs(points @ p[:3] + p[3]) <= distance]
-        if len(near) < 3:
+        near = np.abs(points @ p[:3] + p[3]) <= distance
+        if near.sum() < 3 or (mask is not None and np.array_equal(near, mask)):
             break
-        c = near.mean(0)
-        n = np.linalg.svd(near - c, full_matrices=False)[2][2]
-        n = n if n @ p[:3] >= 0 else -n
-        p = np.r_[n, -n @ c]
+        mask = near
+        c = points[near].mean(0)
+        n = np.linalg.svd(points[near] - c, full_matrices=False)[2][2]
+        n = n if n[np.argmax(np.abs(n))] > 0 else -n  # a sign fixed by the points alone
+        sign = 1.0 if n @ p[:3] >= 0 else -1.0
+        p = sign * np.r_[n, -n @ c]
     return p
 
 

@@ -154,7 +154,7 @@ def closing_bands(X, rel, out, z_src, z_map, z_mod, starts, reach, owner, limit,
     ``rel <= lo + band`` or ``rel >= hi - band``, in variant order then point order.
 
     Heights: ``z_src[z_map[i]]`` (``z_map`` non-empty), ``z_src[i % z_mod]`` (``z_mod > 0``) or
-    ``z_src[i]``. Returns ``good (V,) bool``, ``lo, hi (V,) float32`` (meaningful where good) and,
+    ``z_src[i]``. Returns ``good (V,) bool``, ``lo, hi (V,) float32`` (NaN where not good) and,
     per band point, ``element (B,) int64``, ``variant (B,) int64`` (the rank of its variant among
     the good ones), ``x, r, z (B,) float32``.
     """
@@ -173,8 +173,8 @@ def closing_bands(X, rel, out, z_src, z_map, z_mod, starts, reach, owner, limit,
         for i in range(len(x)):
             hd[i] = (x[i] <= r0) > o[i]
     good = np.zeros(V, np.bool_)
-    lo = np.empty(V, np.float32)
-    hi = np.empty(V, np.float32)
+    lo = np.full(V, np.nan, np.float32)
+    hi = np.full(V, np.nan, np.float32)
     edge_lo = np.empty(V, np.float32)  # the bands' inner borders (the same for counting and filling)
     edge_hi = np.empty(V, np.float32)
     n_band = np.zeros(V, np.int64)

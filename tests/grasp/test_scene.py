@@ -35,6 +35,28 @@ def test_table_removal_and_object_choice():
         pick_object(rest, groups, bbox=[5, 5, 5, 6, 6, 6])
 
 
+def test_table_plane_is_the_same_on_every_run():
+    """RANSAC with the call's seed, then refits until the inliers settle: the plane, bit for bit,
+    whatever the process did before (open3d's threaded RANSAC drew differently from run to run)."""
+    from grasp.scene import ransac_plane, refine_plane
+
+    rng = np.random.default_rng(3)
+    scene, _, _ = _table_scene(rng)
+    tilt = np.array([[1, 0, 0], [0, np.cos(0.2), -np.sin(0.2)], [0, np.sin(0.2), np.cos(0.2)]])
+    scene = scene @ tilt.T + [0.0, 0.0, 0.7]
+    runs = [remove_plane(scene, seed=0, keep_above=0.003) for _ in range(3)]
+    for rest, plane in runs[1:]:
+        assert np.array_equal(plane, runs[0][1]) and np.array_equal(rest, runs[0][0])
+    plane = runs[0][1]
+    assert np.allclose(plane[:3], tilt @ [0, 0, 1], atol=2e-3) and plane @ [0, 0, 0.7, 1] == pytest.approx(0, abs=2e-3)
+    model, inliers = ransac_plane(scene, 0.005, 200, seed=1)
+    assert len(inliers) >= 5900 and abs(model[:3] @ plane[:3]) > 0.999
+    # refits from two different starts settle on the same plane
+    a = refine_plane(scene, model, 0.005)
+    b = refine_plane(scene, -(model + [0.0, 0.002, 0.0, 0.001]), 0.005)
+    assert np.array_equal(a, -b) or np.array_equal(a, b)
+
+
 def test_all_planar_cloud_is_rejected():
     rng = np.random.default_rng(1)
     flat = np.column_stack([rng.uniform(-0.3, 0.3, 3000), rng.uniform(-0.3, 0.3, 3000), np.zeros(3000)])
