@@ -257,13 +257,18 @@ def test_covering_selection_takes_an_isolated_grasp_only_when_its_region_has_not
 
 def test_when_the_symmetry_blocks_every_hand_the_search_goes_on_without_it(knife, knife_checker):
     from grasp.candidates import tabletop_candidates, tabletop_config
+    from grasp.errors import NoGraspsError
     from grasp.realobjects.capture import tabletop_capture
 
     cap = tabletop_capture(knife, seed=9)  # a pose whose best mirror plane is wrong: its points block the handle
-    strict = tabletop_candidates(cap.cloud, viewpoint=cap.cameras, seed=9,
-                                 config=tabletop_config(widen_seed_factor=0, edge_grasps=0))
+    try:  # the strict passes alone: few grasps, or none at all (the capture's last digits differ from
+        # one CPU to another; on an AMD EPYC VM the wrong plane blocks every hand, on an Intel Xeon a few are left)
+        n_strict = len(tabletop_candidates(cap.cloud, viewpoint=cap.cameras, seed=9,
+                                           config=tabletop_config(widen_seed_factor=0, edge_grasps=0)).kept)
+    except NoGraspsError:
+        n_strict = 0
     c = tabletop_candidates(cap.cloud, viewpoint=cap.cameras, seed=9)
-    assert len(strict.kept) < 25 <= len(c.kept)
+    assert n_strict < 25 <= len(c.kept)
     res = knife_checker.check(c.sampled.poses, cap.object_pose)
     # the widened and the unmirrored passes' grasps (the edge pass's, on the blade, mostly fail: README)
     assert res.table_free.all() and res.good[~c.sampled.from_edges].mean() >= 0.9
