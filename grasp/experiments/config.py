@@ -29,8 +29,9 @@ class RunConfig:
     fold: int = 0  # which of the 4 folds is tested
     preset: str = "fast"  # model recipe: fast | cpu | paper | tiny (grasp.model.config)
     seed: int = 0  # seeds initialisation, sample order, augmentation and resampling
-    epochs: int = 10  # passes over the (sub-sampled) training set; the cap when early stopping (at 5, every
-    #   held-out-instance run of the default study still improved in its 5th epoch)
+    epochs: int = 30  # passes over the (sub-sampled) training set; the cap when early stopping (at 10, every
+    #   held-out-instance run but one of the default study still improved in its 10th epoch; with 30 they
+    #   stopped after 19-27 epochs, one ran all 30)
     batch_size: int = 32  # global batch, split evenly over distributed processes
     train_samples: int | None = 1000  # annotated grasps drawn per epoch, each with all its labelled tasks; None = all
     tasks_per_grasp: int | None = None  # training pairs drawn per grasp and step (None: all its labelled tasks)
@@ -49,9 +50,11 @@ class RunConfig:
     fusion: str | None = None  # how task and class reach the score, grasp.model.config.FUSIONS (None: the preset's)
     pose_features: bool | None = None  # join the probe's pose features to the shape embedding (None: the preset's)
     val_grasps: int | None = 400  # early stopping is judged on at most this many validation grasps (None: all)
-    patience: int | None = 2  # early stopping: validation AUC (mean of within-task and same-grasp) after every
+    patience: int | None = 5  # early stopping: validation AUC (mean of within-task and same-grasp) after every
     #   epoch; stop after this many epochs without improvement and keep the best epoch's model (None: no
-    #   validation, keep the last epoch)
+    #   validation, keep the last epoch). With the moving average the curve can stay flat for 4-6 epochs
+    #   before it rises (2 stopped one held-out-instance run at its 5th epoch, kept its 2nd: 0.634 / 0.652;
+    #   the same run with 5 went on to its 20th: 0.739 / 0.801)
     min_epochs: int = 5  # early stopping never stops before this many epochs (the moving average of the weights
     #   lags the first epochs' progress: with 1, runs stopped after 3 epochs, the first kept)
 
