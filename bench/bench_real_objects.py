@@ -141,7 +141,8 @@ def main() -> None:
     ap.add_argument("--config", default="{}", help="JSON of grasp.sampler.SamplerConfig changes (table-aware runs)")
     ap.add_argument("--baseline", action="store_true", help="the former pipeline: object alone, farthest point selection")
     ap.add_argument("--no-viewpoint", action="store_true", help="table-aware, but without the camera centre")
-    ap.add_argument("--infer", type=int, default=0, help="also time `tog infer` on this many captures (cpu preset)")
+    ap.add_argument("--infer", type=int, default=0, help="also time `tog infer` on this many captures (the default model, `fast` preset; "
+                    "--checkpoint a `cpu`-preset run for the issue's figure)")
     ap.add_argument("--checkpoint", default=None, help="run folder of the model --infer uses (default: the default model)")
     ap.add_argument("--no-ceiling", action="store_true", help="skip the reachability search (the coverage ceiling)")
     ap.add_argument("-o", "--out", default=None)
@@ -203,9 +204,9 @@ def main() -> None:
         doc["model_load_s"] = time.perf_counter() - t_load
         doc["model"] = {"run": str(run_dir), "preset": model[1].preset}
         doc["infer_s"] = infer_timing(picks, run_dir)
-        print(f"tog infer (cpu preset), {len(picks)} captures, medians: "
+        print(f"tog infer ({doc['model']['preset']} preset), {len(picks)} captures, medians: "
               + ", ".join(f"{k} {v:.2f} s" for k, v in doc["infer_s"].items()) + f"; model loading {doc['model_load_s']:.2f} s "
-              f"({doc['model']['preset']} preset, {doc['model']['run']})")
+              f"({doc['model']['run']})")
         if args.out:
             with open(args.out, "w") as fh:
                 json.dump(doc, fh, indent=1)
