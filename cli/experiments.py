@@ -15,16 +15,24 @@ def _names(ctx, param, text: str) -> tuple[str, ...]:
     return tuple(v.strip() for v in text.split(",") if v.strip())
 
 
-def _folds(ctx, param, text: str) -> tuple[int, ...]:
-    """``0-2,3`` -> ``(0, 1, 2, 3)``."""
+def _numbers(text: str, what: str) -> tuple[int, ...]:
+    """``0-2,3`` -> ``(0, 1, 2, 3)`` (distinct, in order of first mention)."""
     out = []
     for part in text.split(","):
-        a, _, b = part.partition("-")
+        a, _, b = part.strip().partition("-")
         try:
-            out += list(range(int(a), int(b or a) + 1))
+            lo, hi = int(a), int(b or a)
         except ValueError:
-            raise click.BadParameter(f"{text!r}: expected fold numbers and ranges like 0-3 or 0,2") from None
+            raise click.BadParameter(f"{text!r}: expected {what} numbers and ranges like 0-3 or 0,2") from None
+        if lo < 0 or hi < lo:
+            raise click.BadParameter(f"{text!r}: a {what} range must go up from 0 or more, like 0-3")
+        out += [n for n in range(lo, hi + 1) if n not in out]
     return tuple(out)
+
+
+def _folds(ctx, param, text: str) -> tuple[int, ...]:
+    """``0-2,3`` -> ``(0, 1, 2, 3)``."""
+    return _numbers(text, "fold")
 
 
 def run_options(f):
@@ -143,19 +151,22 @@ def evaluate(run_dir, as_json):
 @click.option("--ablation-splits", default=",".join(STUDY_ABLATION_SPLITS), show_default=True,
               callback=_names, help="Held-out settings on which GCNGrasp runs every graph variant (Table 3).")
 @click.option("--folds", default="0-3", show_default=True, callback=_folds)
+@click.option("--seeds", default=None, callback=lambda ctx, param, v: None if v is None else _numbers(v, "seed"),
+              help="Seeds of every learned model, e.g. 0-2: each runs all folds once per seed and the tables "
+                   "average over them (default: --seed alone; Random always averages 5).")
 @run_options
 @click.option("-o", "--out", type=click.Path(file_okay=False), default="results", show_default=True)
 @click.option("--jobs", type=click.IntRange(1), default=None,
               help="Runs at once, each in its own process (default: up to 2, one per core). Results do not depend on it.")
 @click.pass_context
 @handle_errors
-def ablate(ctx, models, variants, splits, ablation_splits, folds, out, jobs, **o):
+def ablate(ctx, models, variants, splits, ablation_splits, folds, seeds, out, jobs, **o):
     """Run a study (models x graph variants x held-out settings x folds) and print the tables."""
     from grasp.experiments.report import write_report
     from grasp.experiments.study import StudyConfig, run_study
 
     study = StudyConfig(models=models, variants=variants, splits=splits, ablation_splits=ablation_splits,
-                        folds=folds, run=_run_config(ctx, **o))
+                        folds=folds, seeds=seeds or (), run=_run_config(ctx, **o))
     import os
 
     run_study(study, out, progress=not o["quiet"], jobs=jobs or min(2, os.cpu_count() or 1))

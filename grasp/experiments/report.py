@@ -111,8 +111,11 @@ def _auc(x, ci) -> str:
 
 def markdown(results_doc: dict, label: str) -> str:
     res = results_doc["results"]
-    out = [f"Results on {label}. Mean over folds (Random: over {len({s for r in res if _seed_averaged(r['model']) for s in r['seeds']}) or 0} seeds), "
-           "± spread (std over folds; Random: over seeds). `*` marks the held-out metric. "
+    learned = max((len(r["seeds"]) for r in res if not _seed_averaged(r["model"])), default=1)
+    over = f"folds and {learned} seeds" if learned > 1 else "folds"
+    out = [f"Results on {label}. Mean over {over} (Random: over {len({s for r in res if _seed_averaged(r['model']) for s in r['seeds']}) or 0} seeds), "
+           f"± spread (std over {'the runs of all seeds and folds' if learned > 1 else 'folds'}; Random: over seeds). "
+           "`*` marks the held-out metric. "
            "Paper = the CoRL 2020 paper on the real TaskGrasp, for reference only.", ""]
     t2 = table2(res)
     for split in SPLIT_NAMES:

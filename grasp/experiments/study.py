@@ -32,6 +32,9 @@ class StudyConfig:
     # run every model on the first variant only
     ablation_splits: tuple[str, ...] = STUDY_ABLATION_SPLITS
     folds: tuple[int, ...] = (0, 1, 2, 3)
+    # seeds of every learned model's runs, each a full set of folds; the tables average over them
+    # (empty: run.seed alone). Random always runs RANDOM_SEEDS seeds.
+    seeds: tuple[int, ...] = ()
     run: RunConfig = field(default_factory=RunConfig)  # everything else of each run
 
     def plan(self) -> list[RunConfig]:
@@ -41,7 +44,7 @@ class StudyConfig:
                 info = model_info(model)
                 ablated = info.graph_ablation and split in self.ablation_splits
                 variants = self.variants if ablated else self.variants[:1]
-                seeds = range(RANDOM_SEEDS) if info.seed_averaged else [self.run.seed]
+                seeds = range(RANDOM_SEEDS) if info.seed_averaged else (self.seeds or (self.run.seed,))
                 for variant in variants:
                     for fold in self.folds:
                         for seed in seeds:

@@ -69,6 +69,34 @@ def test_study_tables_and_charts(mini, tmp_path):
     assert all(len(r["graph"]["digest"]) == 64 and r["heldout_edges"] == "all" for r in res)
 
 
+def test_a_study_over_seeds_averages_every_learned_model_over_them(mini, tmp_path):
+    from grasp.experiments.metrics import summary
+
+    study = small(mini, models=("gcngrasp", "random"), variants=("tasks+wordnet",), folds=(0, 1), seeds=(0, 3))
+    plan = study.plan()
+    assert sorted((r.fold, r.seed) for r in plan if r.model == "gcngrasp") == [(0, 0), (0, 3), (1, 0), (1, 3)]
+    assert {r.seed for r in plan if r.model == "random"} == set(range(RANDOM_SEEDS))
+    out = tmp_path / "study"
+    run_study(study, out, progress=False)
+    row = next(r for r in json.loads((out / "results.json").read_text())["results"] if r["model"] == "gcngrasp")
+    assert row["seeds"] == [0, 3] and row["folds"] == [0, 1]
+    per_seed = [summary([p for f in (0, 1) for p in read_predictions(
+        out / "runs" / f"gcngrasp__tasks-wordnet__instance__fold{f}__s{seed}" / "predictions.tsv")])["mAP"]["instance"]["mAP"]
+        for seed in (0, 3)]
+    assert row["instance"]["mAP"] == pytest.approx(sum(per_seed) / 2)
+    assert "Mean over folds and 2 seeds" in write_report(out)["markdown"]
+    one = tmp_path / "one"  # one seed: the tables say what they always said
+    run_study(small(mini, models=("gcngrasp", "random"), variants=("tasks+wordnet",), folds=(0,)), one, progress=False)
+    assert "Mean over folds (Random: over 5 seeds), ± spread (std over folds;" in write_report(one)["markdown"]
+
+
+def test_ablate_refuses_a_bad_seed_list(tmp_path):
+    r = subprocess.run([sys.executable, "-m", "cli.main", "ablate", "--seeds", "2-1", "-o", str(tmp_path / "x")],
+                       cwd=ROOT, capture_output=True, text=True)
+    assert r.returncode == 2 and "a seed range must go up" in r.stderr and "Traceback" not in r.stderr
+    assert not (tmp_path / "x").exists()
+
+
 def test_killed_study_resumes_without_redoing_finished_runs(mini, tmp_path):
     out = tmp_path / "study"
     cmd = [sys.executable, "-m", "cli.main", "ablate", "--models", "gcngrasp,random", "--variants", "tasks+wordnet",
