@@ -328,6 +328,9 @@ class Visibility:
                       for c in np.atleast_2d(viewpoints)]
         self.margin, self.cell = float(margin), float(cell)
         self.mirror = None  # [(normal (3,), offset)]: the symmetry planes of the completion, see set_mirror
+        self.turns = 0  # with two planes: turns about their common axis that may free the unseen space (set_mirror)
+        self.round_gap = margin  # ... if no azimuth's outline radius strays farther than this from the median (m)
+        self.axis, self._is_round = None, None
         self.footprint_margin = 0.012  # the second plane frees the unseen space over the footprint grown by this
         e1 = np.cross(self.up, np.eye(3)[np.argmin(np.abs(self.up))])
         self.e = np.stack([e1 / np.linalg.norm(e1), np.cross(self.up, e1 / np.linalg.norm(e1))], 1)  # (3, 2)
@@ -352,13 +355,57 @@ class Visibility:
         self.top = top
         self._grown = None  # the footprint grown by footprint_margin (over_footprint), made when needed
 
-    def set_mirror(self, planes) -> None:
+    def set_mirror(self, planes, turns: int = 0) -> None:
         """Take the object to be mirror symmetric about each plane ``normal . p = offset`` of
         ``planes`` ``[(normal (3,), offset)]`` (those :func:`complete_by_symmetry` accepted): the
         unseen space is then free where a mirror image of it was seen free (the inside behind a
         bowl's near rim mirrors the inside in front of its far wall); about the second and later
-        planes only over the object's footprint (a mug's handle turned away is beside it, unseen)."""
+        planes only over the object's footprint (a mug's handle turned away is beside it, unseen).
+
+        ``turns``: with two planes or more and a round footprint (no azimuth's outline radius
+        farther from the median than ``round_gap``, the margin by which the seen surface is trusted,
+        4 mm; see :meth:`roundness`), the object is taken to be a solid of revolution: a point of
+        the unseen space over the footprint is also free where one of its ``turns - 1`` turns by
+        multiples of 360 / ``turns`` degrees about the planes' common vertical axis was seen free
+        (the space beside a bowl's wall under its bulge, which neither camera nor mirror image
+        shows, is seen at other azimuths). A turn moves what it frees by as much as the axis is
+        off, which the outline's gap bounds: on the development set the bowl's gaps are 1-3 mm, a
+        mug's whose handle shows 19-23 mm, cups lying on their side 13-15 mm, and a standing cup
+        whose axis came out 6 mm off (065-i, pose 6) got 187 colliding grasps with a limit of a
+        quarter of the radius. 0: no turns."""
         self.mirror = [(np.asarray(m, float), float(r)) for m, r in planes] or None
+        self.turns = int(turns) if self.mirror and len(self.mirror) >= 2 else 0
+        self.axis, self._is_round = None, None
+        if self.turns:  # a point on the vertical line where the first two planes meet
+            (m1, r1), (m2, r2) = self.mirror[:2]
+            a = np.array([m1 @ self.e, m2 @ self.e])  # (2, 2): the planes' normals in table coordinates
+            if abs(np.linalg.det(a)) < 0.1:  # nearly parallel planes: no common axis
+                self.turns = 0
+            else:
+                self.axis = self.e @ np.linalg.solve(a, np.array([r1, r2]))  # (3,)
+
+    def _round(self) -> bool:
+        """Whether the footprint is round enough for turns (see :meth:`set_mirror`); decided once."""
+        if self._is_round is None:
+            gap, radius = self.roundness()
+            self._is_round = bool(gap <= self.round_gap)
+        return self._is_round
+
+    def roundness(self, bins: int = 24) -> tuple[float, float]:
+        """How far the footprint's outline strays from a circle about the planes' axis: ``(the
+        largest gap between the outline's radius at one of ``bins`` azimuths and its median, that
+        median)``, in metres (inf without an axis, or where an azimuth has no footprint)."""
+        if self.axis is None:
+            return np.inf, np.inf
+        ci, cj = np.nonzero(np.isfinite(self.top))
+        xy = (np.stack([ci, cj], 1) + 0.5) * self.cell + self.lo - self.axis @ self.e  # (k, 2) cell centres
+        r = np.hypot(xy[:, 0], xy[:, 1])
+        b = np.floor((np.arctan2(xy[:, 1], xy[:, 0]) + np.pi) / (2 * np.pi) * bins).astype(int) % bins
+        outline = np.full(bins, -np.inf)
+        np.maximum.at(outline, b, r)
+        if not np.all(np.isfinite(outline)):
+            return np.inf, np.inf
+        return float(np.max(np.abs(outline - np.median(outline)))), float(np.median(outline))
 
     def under(self, p: np.ndarray) -> np.ndarray:
         """``(K,) bool``: points below the object's footprint (under its top surface)."""
@@ -385,6 +432,22 @@ class Visibility:
             if i > 0:  # a second symmetry frees only what lies over the footprint (not a hidden handle beside it)
                 still |= ~self.over_footprint(p[out])
             out[out] = still
+        if self.turns and out.any() and self._round():  # a round object: turns about the axis, over the footprint too
+            idx = np.flatnonzero(out)
+            idx = idx[self.over_footprint(p[idx])]
+            if len(idx):
+                d = p[idx] - self.axis  # (k, 3)
+                h = d @ self.e  # (k, 2): horizontal part, table coordinates
+                v = d - h @ self.e.T  # (k, 3): vertical part
+                still = np.ones(len(idx), bool)
+                for t in 2.0 * np.pi * np.arange(1, self.turns) / self.turns:
+                    c, s = np.cos(t), np.sin(t)
+                    q = self.axis + v + np.stack([c * h[:, 0] - s * h[:, 1], s * h[:, 0] + c * h[:, 1]], 1) @ self.e.T
+                    for view in self.views:
+                        still[still] = view.behind(q[still], self.margin)
+                    if not still.any():
+                        break
+                out[idx] = still
         return out
 
     def over_footprint(self, p: np.ndarray) -> np.ndarray:

@@ -70,6 +70,10 @@ class SamplerConfig:
     mirror_visibility: bool = True  # ... or whose mirror image they saw free (the completion's planes)
     second_mirror: bool = True  # with a viewpoint: a second symmetry plane across the line of sight (bowls, cups)
     second_mirror_visibility: bool = True  # ... which also frees the unseen space (mirror_visibility)
+    # ... and, with two planes and a round footprint (a bowl, a cup standing), so do turns by
+    # multiples of 360 / turn_visibility degrees about their common axis, over the footprint (0: none;
+    # see Visibility.set_mirror)
+    turn_visibility: int = 12
     # with a table, when fewer than widen_below grasps are found (a bowl's slanted walls, thin
     # parts): one more pass with widen_orientations times the orientations (between the first
     # ones), the widen_tips shallow depths too, and widen_seed_factor seeds per requested grasp on
@@ -106,6 +110,8 @@ class SamplerConfig:
             raise ValueError("table_clearance and table_retreat must be non-negative")
         if self.screen_stride < 1:
             raise ValueError(f"screen_stride must be a positive number of points, got {self.screen_stride}")
+        if self.turn_visibility < 0:
+            raise ValueError("turn_visibility must be a non-negative number of turns")
         if self.edge_grasps < 0 or self.edge_band < 0:
             raise ValueError("edge_grasps and edge_band must be non-negative")
         if self.batch_seeds < 1 or self.max_per_seed < 0 or self.max_seed_factor <= 0:

@@ -87,7 +87,8 @@ def prepare(pts: np.ndarray, normals: np.ndarray | None, table, viewpoint, cfg: 
         comp = complete_by_symmetry(pts, vp, tab.normal, tab.offset, seed=seed, second_plane=cfg.second_mirror)
         if len(comp.added):
             if vis is not None and cfg.mirror_visibility:
-                vis.set_mirror(comp.planes if cfg.second_mirror_visibility else comp.planes[:1])
+                planes = comp.planes if cfg.second_mirror_visibility else comp.planes[:1]
+                vis.set_mirror(planes, turns=cfg.turn_visibility)
             normals = np.concatenate([normals, comp.mirror_vectors(normals)])
             pts = np.concatenate([pts, comp.added])
             kind = np.concatenate([kind, np.full(len(comp.added), MIRRORED, np.int8)])
