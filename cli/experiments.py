@@ -62,6 +62,9 @@ def run_options(f):
                           f"(default {RunConfig.ema})."),
         click.option("--no-ema", is_flag=True, help="Keep the weights as trained (no moving average; as the paper)."),
         seed_option,
+        click.option("--split-seed", type=click.IntRange(0), default=0, show_default=True,
+                     help="Which categories go to which fold: 0 = the dataset's written splits (as the release), "
+                          "another seed draws the folds anew."),
         click.option("--heldout-edges", type=click.Choice(["all", "train"]), default="all", show_default=True,
                      help="Used-For edges of held-out classes/tasks in the graph: all (as the release) or train only."),
         click.option("--no-stage1-negatives", is_flag=True, help="Do not add Stage-1-negative grasps to training."),
@@ -77,7 +80,7 @@ def _run_config(ctx, **o):
     base = RunConfig()
     samples = None if o["all_samples"] else (o["train_samples"] or base.train_samples)
     return RunConfig(
-        preset=o["preset"], seed=o["seed"], epochs=o["epochs"] if o["epochs"] is not None else base.epochs,
+        preset=o["preset"], seed=o["seed"], split_seed=o["split_seed"], epochs=o["epochs"] if o["epochs"] is not None else base.epochs,
         batch_size=o["batch_size"] or base.batch_size, train_samples=samples, lr=o["lr"], optimizer=o["optimizer"],
         heldout_edges=o["heldout_edges"], stage1_negatives=not o["no_stage1_negatives"], min_score=o["min_score"],
         kg=o["kg_spec"] or kg_spec(ctx), data=o["data_dir"], augment=o["augment"], fusion=o["fusion"],

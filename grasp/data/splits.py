@@ -101,6 +101,19 @@ def read_splits(data: TaskGraspData, kind: str, stage1_negatives: bool = True) -
     return [{name: list(samples) for name, samples in split.items()} for split in folds]
 
 
+def folds_of(data: TaskGraspData, kind: str, seed: int = 0, stage1_negatives: bool = True) -> list[dict[str, list[Sample]]]:
+    """The folds a run of ``kind`` uses: with ``seed`` 0 the dataset's written splits (made with seed
+    0 where it has none, e.g. ``grasp``), with another seed the categories' folds drawn anew."""
+    if seed == 0:
+        try:
+            return read_splits(data, kind, stage1_negatives)
+        except DataFormatError:  # none written (or unreadable): seed 0's, as write_splits makes them
+            pass
+    folds = data.memo(("made splits", kind, seed, stage1_negatives),
+                      lambda: make_splits(data, kind, 4, seed=seed, stage1_negatives=stage1_negatives))
+    return [{name: list(samples) for name, samples in split.items()} for split in folds]
+
+
 def _read_splits(data: TaskGraspData, base, kind: str, stage1_negatives: bool) -> list[dict[str, list[Sample]]]:
     tasks = set(data.tasks)
     out = []

@@ -15,7 +15,7 @@ each task has an *intent*, each intent a rule on the parts a grasp holds. Two ce
 Both need the procedural side information (``synthetic/<object>/parts.json``: what each grasp
 holds); the released TaskGrasp has none.
 
-    python -m grasp.experiments.ceiling [--data DIR] [--split task] [--json]
+    python -m grasp.experiments.ceiling [--data DIR] [--split task] [--split-seed N] [--json]
 """
 from __future__ import annotations
 
@@ -86,15 +86,17 @@ def rule_rows(test: list[Sample], held: dict, intent_of: dict[str, str], synsets
              "score": rules.suitability(intent_of[s.task], held[(s.obj, s.grasp_id)])} for s in test]
 
 
-def ceilings(data: TaskGraspData, split: str = "task", sources=INTENT_SOURCES, n_boot: int = 0) -> list[dict]:
-    """Per fold of ``split``: for each intent source, both AUCs of the rule and the share of test
-    tasks given their true intent; then a row ``fold="pooled"`` over the folds' groups, as the study
-    tables pool them (:func:`~grasp.experiments.discrimination.pooled`). Sources other than
-    ``truth`` apply to the task split only."""
+def ceilings(data: TaskGraspData, split: str = "task", sources=INTENT_SOURCES, n_boot: int = 0,
+             split_seed: int = 0) -> list[dict]:
+    """Per fold of ``split`` (the folds of ``split_seed``, see :func:`grasp.data.splits.folds_of`):
+    for each intent source, both AUCs of the rule and the share of test tasks given their true
+    intent; then a row ``fold="pooled"`` over the folds' groups, as the study tables pool them
+    (:func:`~grasp.experiments.discrimination.pooled`). Sources other than ``truth`` apply to the
+    task split only."""
     held = held_parts(data)
     sims = {s: similarities(data, s) for s in sources if s != "truth" and split == "task"}
     out, runs = [], {}
-    for f, fold in enumerate(splits.read_splits(data, split, stage1_negatives=False)):
+    for f, fold in enumerate(splits.folds_of(data, split, split_seed, stage1_negatives=False)):
         test = fold["test"]
         test_tasks = sorted({s.task for s in test})
         known = {s.task for s in fold["train"]}
@@ -124,10 +126,13 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--data", default=None, help="a procedural dataset folder (default: the embedded one)")
     ap.add_argument("--split", default="task", choices=("instance", "class", "task"))
+    ap.add_argument("--split-seed", type=int, default=0, help="fold assignment (0: the dataset's written splits)")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
+    if args.split_seed < 0:
+        ap.error("--split-seed must be >= 0")
     try:
-        rows = ceilings(procedural.ensure(args.data, progress=False), args.split)
+        rows = ceilings(procedural.ensure(args.data, progress=False), args.split, split_seed=args.split_seed)
     except (RunError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1

@@ -27,6 +27,9 @@ class RunConfig:
     variant: str = "tasks+wordnet"  # knowledge-graph variant (kg.variants)
     split: str = "task"  # held-out setting: instance | class | task | grasp (new grasps of known objects)
     fold: int = 0  # which of the 4 folds is tested
+    split_seed: int = 0  # which categories go to which fold: 0 = the dataset's written splits (splits_final, as the
+    #   release; the procedural dataset writes seed 0's); another seed draws the folds anew (grasp.data.splits),
+    #   so that a held-out result can be checked on more than one assignment
     preset: str = "fast"  # model recipe: fast | cpu | paper | tiny (grasp.model.config)
     seed: int = 0  # seeds initialisation, sample order, augmentation and resampling
     epochs: int = 30  # passes over the (sub-sampled) training set; the cap when early stopping (at 10, every
@@ -71,6 +74,8 @@ class RunConfig:
             raise RunError(f"unknown split {self.split!r}; use one of {', '.join(SPLITS)}")
         if not 0 <= self.fold <= 3:
             raise RunError(f"fold must be 0..3, got {self.fold}")
+        if self.split_seed < 0:
+            raise RunError(f"split seed must be >= 0, got {self.split_seed}")
         if self.heldout_edges not in HELDOUT_EDGES:
             raise RunError(f"--heldout-edges must be all or train, not {self.heldout_edges!r}")
         if self.optimizer not in ("adam", "sgd"):
@@ -100,7 +105,10 @@ class RunConfig:
         return self
 
     def to_json(self) -> dict:
-        return asdict(self)
+        d = asdict(self)
+        if not d["split_seed"]:  # fields added later are left out at their former value: digests stay
+            del d["split_seed"]
+        return d
 
     @classmethod
     def from_json(cls, doc: dict) -> "RunConfig":
@@ -127,7 +135,8 @@ class RunConfig:
     def name(self) -> str:
         """A folder name that says what the run is."""
         v = self.variant.replace("+", "-")
-        return f"{self.model}__{v}__{self.split}__fold{self.fold}__s{self.seed}"
+        k = f"__k{self.split_seed}" if self.split_seed else ""
+        return f"{self.model}__{v}__{self.split}{k}__fold{self.fold}__s{self.seed}"
 
 
 def read_json(path: str | Path):

@@ -109,14 +109,27 @@ def _auc(x, ci) -> str:
     return f"{x:.3f} [{ci[0]:.2f}, {ci[1]:.2f}]" if ci and ci[0] == ci[0] else f"{x:.3f}"
 
 
+def _split_seed_note(res: list[dict]) -> str:
+    """A sentence naming the fold assignment when it is not the dataset's written one (''
+    otherwise: the default tables read as before)."""
+    seeds = sorted({r.get("split_seed", 0) for r in res} - {0})
+    if not seeds:
+        return ""
+    return (f" Folds drawn anew with split seed {', '.join(map(str, seeds))} (not the dataset's written splits)"
+            + (", the other rows on the written ones." if len(seeds) < len({r.get('split_seed', 0) for r in res}) else "."))
+
+
 def markdown(results_doc: dict, label: str) -> str:
     res = results_doc["results"]
     learned = max((len(r["seeds"]) for r in res if not _seed_averaged(r["model"])), default=1)
     over = f"folds and {learned} seeds" if learned > 1 else "folds"
-    out = [f"Results on {label}. Mean over {over} (Random: over {len({s for r in res if _seed_averaged(r['model']) for s in r['seeds']}) or 0} seeds), "
-           f"± spread (std over {'the runs of all seeds and folds' if learned > 1 else 'folds'}; Random: over seeds). "
+    n_random = len({s for r in res if _seed_averaged(r["model"]) for s in r["seeds"]})
+    random = (f" (Random: over {n_random} seeds)", "; Random: over seeds") if n_random else ("", "")
+    out = [f"Results on {label}. Mean over {over}{random[0]}, "
+           f"± spread (std over {'the runs of all seeds and folds' if learned > 1 else 'folds'}{random[1]}). "
            "`*` marks the held-out metric. "
-           "Paper = the CoRL 2020 paper on the real TaskGrasp, for reference only.", ""]
+           "Paper = the CoRL 2020 paper on the real TaskGrasp, for reference only."
+           + _split_seed_note(res), ""]
     t2 = table2(res)
     for split in SPLIT_NAMES:
         rows = [r for r in t2 if r["setting"] == split]

@@ -126,10 +126,15 @@ def aggregate(out: str | Path) -> dict:
     out = Path(out)
     groups: dict[tuple, dict[int, list]] = {}
     meta: dict[tuple, dict] = {}
+    split_seeds: dict[tuple, set] = {}
     for mpath in sorted((out / "runs").glob("*/metrics.json")):
         doc = read_json(mpath)
         c = RunConfig.from_json(doc["config"])
         key = (c.model, c.variant, c.split)
+        split_seeds.setdefault(key, set()).add(c.split_seed)
+        if len(split_seeds[key]) > 1:
+            raise RunError(f"{out / 'runs'} holds {c.model} runs of {c.split} with split seeds "
+                           f"{' and '.join(map(str, sorted(split_seeds[key])))}: one fold assignment per study folder")
         groups.setdefault(key, {}).setdefault(c.seed, []).append((c.fold, mpath.parent / "predictions.tsv", doc))
         meta.setdefault(key, {"graph": {k: doc["graph"][k] for k in ("variant", "nodes", "edges", "digest")},
                               "heldout_edges": doc["graph"]["heldout_edges"], "data": doc["data"],
@@ -147,7 +152,8 @@ def aggregate(out: str | Path) -> dict:
             per_fold += [d["metrics"] for _, _, d in runs]
             folds_seen |= {f for f, _, _ in runs}
         entry = {"model": model, "variant": variant, "split": split, "folds": sorted(folds_seen),
-                 "seeds": sorted(by_seed), **meta[(model, variant, split)]}
+                 "seeds": sorted(by_seed), "split_seed": min(split_seeds[(model, variant, split)]),
+                 **meta[(model, variant, split)]}
         for level in LEVELS:
             vals = [s["mAP"][level]["mAP"] for s in pooled]
             fold_vals = [m[level]["mAP"] for m in per_fold]

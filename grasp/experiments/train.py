@@ -35,7 +35,6 @@ from grasp.experiments.metrics import summary
 from grasp.experiments.samples import Inputs, epoch_order, group_items, sample_seed
 from grasp.heap import keep_freed_memory
 from grasp.model.registry import get as model_info
-from kg.errors import TogError
 from kg.files import atomic_write
 
 
@@ -147,10 +146,7 @@ def run(cfg: RunConfig, out: str | Path, *, progress: bool = True, data: TaskGra
             return read_json(out / "metrics.json")
 
         data = data or procedural.ensure(cfg.data, progress=progress and world.main)
-        try:
-            folds = splits.read_splits(data, cfg.split, cfg.stage1_negatives)
-        except TogError:
-            folds = splits.make_splits(data, cfg.split, 4, seed=0, stage1_negatives=cfg.stage1_negatives)
+        folds = splits.folds_of(data, cfg.split, cfg.split_seed, cfg.stage1_negatives)
         fold = folds[cfg.fold]
         adj, removed = build_graph(cfg, data, fold)
         gone = missing_from_graph(adj, data, fold["train"] + fold["test"])

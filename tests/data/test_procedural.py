@@ -134,6 +134,10 @@ def test_ceilings_of_the_part_rule(tiny, tmp_path, capsys):
             assert np.isclose(r["graph"]["within_task"], r["truth"]["within_task"], equal_nan=True)
     assert ceiling.main(["--data", str(tiny), "--split", "instance"]) == 0
     assert "truth" in capsys.readouterr().out
+    drawn = ceiling.ceilings(d, "task", split_seed=3)  # another fold assignment: other test tasks
+    assert drawn[-1]["fold"] == "pooled" and all(r["truth"]["intent_right"] == 1.0 for r in drawn[:-1])
+    assert [{s.task for s in f["test"]} for f in splits.folds_of(d, "task", 3)] != \
+        [{s.task for s in f["test"]} for f in splits.read_splits(d, "task")]
 
     from tests.data.conftest import write_miniature
 

@@ -137,3 +137,43 @@ def test_a_folder_of_an_earlier_study_with_other_settings_is_refused(mini, tmp_p
     other = replace(study, run=replace(study.run, eval_points_seed=7))
     with pytest.raises(RunError, match="holds a run of other settings"):
         run_study(other, tmp_path / "s", progress=False)
+
+
+def test_a_study_on_another_fold_assignment_tests_other_categories(mini, tmp_path):
+    from dataclasses import replace
+
+    from grasp.data import splits
+    from grasp.data.taskgrasp import load
+    from grasp.experiments.errors import RunError
+
+    data = load(mini)
+    written = splits.folds_of(data, "instance", 0)
+    assert [sorted({s.obj for s in f["test"]}) for f in written] == \
+        [sorted({s.obj for s in f["test"]}) for f in splits.make_splits(data, "instance", 4, seed=0)]  # none written
+    drawn = splits.folds_of(data, "instance", 2)
+    tests = [{s.obj for s in f["test"]} for f in drawn]
+    assert tests != [{s.obj for s in f["test"]} for f in written]  # another assignment ...
+    assert sorted(o for t in tests for o in t) == sorted({s.obj for f in written for s in f["test"]})  # ... each once
+    base = small(mini, models=("gcngrasp", "random"), variants=("tasks+wordnet",), folds=(0,))
+    assert "split_seed" not in base.run.to_json()  # the default's digests and names are what they were
+    other = replace(base, run=replace(base.run, split_seed=2))
+    assert all("__k2__fold" in r.name for r in other.plan())
+    out = tmp_path / "study"
+    run_study(other, out, progress=False)
+    res = json.loads((out / "results.json").read_text())["results"]
+    assert {r["split_seed"] for r in res} == {2}
+    row = next(r for r in res if r["model"] == "gcngrasp")
+    objs = {p["obj"] for p in read_predictions(out / "runs" / other.plan()[0].name / "predictions.tsv")}
+    assert objs == tests[0]  # fold 0 of the drawn assignment was tested
+    assert row["folds"] == [0] and "Folds drawn anew with split seed 2" in write_report(out)["markdown"]
+    import shutil
+
+    from grasp.experiments.study import aggregate
+
+    # a run of the written splits in the same folder: its results must not be pooled with these
+    shutil.copytree(out / "runs" / other.plan()[0].name, out / "runs" / "written")
+    doc = json.loads((out / "runs" / "written" / "metrics.json").read_text())
+    del doc["config"]["split_seed"]
+    (out / "runs" / "written" / "metrics.json").write_text(json.dumps(doc))
+    with pytest.raises(RunError, match="split seeds 0 and 2: one fold assignment per study folder"):
+        aggregate(out)
