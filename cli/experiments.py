@@ -7,6 +7,7 @@ from cli.common import emit_json, handle_errors
 from cli.options import (augment_option, data_option, fusion_option, json_option, kg_spec, min_score_option,
                          model_preset_option, patience_option, quiet_option, seed_option, variant_option)
 from grasp.experiments.config import SPLITS, STUDY_ABLATION_SPLITS, STUDY_SPLITS, STUDY_VARIANTS, RunConfig
+from grasp.model.config import TRANSFERS
 from grasp.model.registry import MODELS, default_study
 
 
@@ -42,6 +43,9 @@ def run_options(f):
         model_preset_option,
         augment_option,
         fusion_option,
+        click.option("--transfer", type=click.Choice(TRANSFERS), default=None,
+                     help="GCNGrasp: how tasks and classes unseen in training borrow from seen ones: by shared graph "
+                          "neighbours, by those and text similarity, or not (default: the preset's)."),
         click.option("--pose-features/--no-pose-features", default=None,
                      help="Join the geometry probe's pose features to the shape embedding (default: the preset's)."),
         click.option("--epochs", type=click.IntRange(0), default=None,
@@ -83,7 +87,7 @@ def _run_config(ctx, **o):
         preset=o["preset"], seed=o["seed"], split_seed=o["split_seed"], epochs=o["epochs"] if o["epochs"] is not None else base.epochs,
         batch_size=o["batch_size"] or base.batch_size, train_samples=samples, lr=o["lr"], optimizer=o["optimizer"],
         heldout_edges=o["heldout_edges"], stage1_negatives=not o["no_stage1_negatives"], min_score=o["min_score"],
-        kg=o["kg_spec"] or kg_spec(ctx), data=o["data_dir"], augment=o["augment"], fusion=o["fusion"],
+        kg=o["kg_spec"] or kg_spec(ctx), data=o["data_dir"], augment=o["augment"], fusion=o["fusion"], transfer=o["transfer"],
         pose_features=o["pose_features"], ema=None if o["no_ema"] else (o["ema"] or base.ema),
         patience=None if o["no_early_stopping"] else (o["patience"] or base.patience),
         min_epochs=o["min_epochs"] or base.min_epochs,

@@ -37,6 +37,8 @@ def build(cfg: RunConfig, adj, seed: int | None = None):
         mcfg = mcfg.with_(fusion=cfg.fusion)
     if cfg.pose_features is not None:
         mcfg = mcfg.with_(pose_features=cfg.pose_features)
+    if cfg.transfer is not None:
+        mcfg = mcfg.with_(transfer=cfg.transfer)
     emb = text_embeddings(adj) if get(cfg.model).text_embeddings else None
     get(cfg.model).load_class()  # imported before seeding: a first import may draw random numbers
     torch.manual_seed(seed)  # so that the weights depend on the seed only, not on what ran before

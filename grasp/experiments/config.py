@@ -18,6 +18,7 @@ STUDY_SPLITS = ("instance", "task")  # held-out settings
 STUDY_ABLATION_SPLITS = ("task",)  # held-out settings on which GCNGrasp runs every variant (Table 3)
 # fields added after runs were recorded, with the value a record without them was trained with
 _BEFORE = {"ema": None, "min_epochs": 1}
+_AFTER = {"split_seed": 0, "transfer": None}  # later fields, left out of to_json at these values
 _TYPES = {"str": (str,), "int": (int,), "float": (int, float), "bool": (bool,), "None": (type(None),)}
 
 
@@ -51,6 +52,7 @@ class RunConfig:
     threads: int = 1  # torch intra-op threads; fixed, so results do not depend on the machine (docs/determinism.md)
     augment: str | None = None  # training augmentation, a name of grasp.model.inputs.AUGMENTATIONS (None: the preset's)
     fusion: str | None = None  # how task and class reach the score, grasp.model.config.FUSIONS (None: the preset's)
+    transfer: str | None = None  # GCNGrasp: how unseen tasks / classes borrow, grasp.model.transfer.TRANSFERS (None: the preset's)
     pose_features: bool | None = None  # join the probe's pose features to the shape embedding (None: the preset's)
     val_grasps: int | None = 400  # early stopping is judged on at most this many validation grasps (None: all)
     patience: int | None = 5  # early stopping: validation AUC (mean of within-task and same-grasp) after every
@@ -86,7 +88,7 @@ class RunConfig:
             raise RunError("epochs must be >= 0 and batch size >= 1")
         if self.threads < 1:
             raise RunError(f"threads must be >= 1, got {self.threads}")
-        from grasp.model.config import AUGMENT_NAMES, FUSIONS, PRESETS
+        from grasp.model.config import AUGMENT_NAMES, FUSIONS, PRESETS, TRANSFERS
 
         if self.preset not in PRESETS:
             raise RunError(f"unknown model preset {self.preset!r}; use one of {', '.join(PRESETS)}")
@@ -94,6 +96,8 @@ class RunConfig:
             raise RunError(f"augmentation must be one of {', '.join(AUGMENT_NAMES)}, not {self.augment!r}")
         if self.fusion is not None and self.fusion not in FUSIONS:
             raise RunError(f"fusion must be one of {', '.join(FUSIONS)}, not {self.fusion!r}")
+        if self.transfer is not None and (self.transfer not in TRANSFERS or self.model != "gcngrasp"):
+            raise RunError(f"transfer must be one of {', '.join(TRANSFERS)}, for gcngrasp only; got {self.transfer!r}")
         if self.val_grasps is not None and self.val_grasps < 1:
             raise RunError(f"val_grasps must be >= 1, got {self.val_grasps}")
         if self.min_epochs < 1:
@@ -106,8 +110,9 @@ class RunConfig:
 
     def to_json(self) -> dict:
         d = asdict(self)
-        if not d["split_seed"]:  # fields added later are left out at their former value: digests stay
-            del d["split_seed"]
+        for k, former in _AFTER.items():  # fields added later are left out at their former value: digests stay
+            if d[k] == former:
+                del d[k]
         return d
 
     @classmethod

@@ -49,7 +49,8 @@ class StudyConfig:
                     for fold in self.folds:
                         for seed in seeds:
                             runs.append(replace(self.run, model=info.name, variant=variant, split=split, fold=fold,
-                                                seed=seed).validate())
+                                                seed=seed, transfer=self.run.transfer if info.name == "gcngrasp" else None
+                                                ).validate())
         return runs
 
     def to_json(self) -> dict:

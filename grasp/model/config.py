@@ -71,7 +71,8 @@ class GCNGraspConfig:
     node_embed: int = 0  # fusion film: width of a learned embedding per graph node (zero at start) joined to the
     #   GCN output and text embedding of the task and class (SGN's free task embeddings); 0 = none
     transfer: str = "none"  # "graph": task / class nodes unseen in training borrow the node outputs of the seen
-    #   ones whose graph neighbours they share (grasp.model.transfer; fusion nodes / film only) | "none"
+    #   ones whose graph neighbours they share (grasp.model.transfer; fusion nodes / film only) | "graph+text":
+    #   weighted by the mean of that similarity and their text embeddings' cosine | "none"
     transfer_tau: float = 0.05  # softmax temperature over the Jaccard similarities of the transfer
     lr: float = 1e-4  # Adam learning rate suggested to the trainer
     weight_decay: float = 0.0  # Adam weight decay suggested to the trainer
@@ -128,6 +129,7 @@ class GCNGraspConfig:
 
 
 FUSIONS = ("graph", "nodes", "film")  # GCNGraspConfig.fusion
+TRANSFERS = ("none", "graph", "graph+text")  # GCNGraspConfig.transfer (grasp.model.transfer)
 AUGMENT_NAMES = ("paper", "mild", "none")  # the keys of grasp.model.inputs.AUGMENTATIONS (torch-free copy)
 
 PRESETS = {"paper": GCNGraspConfig.paper, "cpu": GCNGraspConfig.cpu, "fast": GCNGraspConfig.fast,

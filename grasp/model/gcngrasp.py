@@ -16,7 +16,7 @@ from .embeddings import NodeTable
 from .errors import ConfigError
 from .gcn import KnowledgeGCN, NodeGCN, adjacency_matrix
 from .pointnet import build_encoder
-from .transfer import neighbourhood_similarity, transfer_matrix
+from .transfer import TRANSFERS, neighbourhood_similarity, text_similarity, transfer_matrix
 
 
 def evaluator(in_dim: int, hidden: int, layers: int) -> nn.Sequential:
@@ -79,13 +79,16 @@ class GCNGrasp(GraspModel):
         else:
             raise ConfigError(f"fusion must be 'graph', 'nodes' or 'film', not {cfg.fusion!r}")
         self._pose_mlp(D)
-        if cfg.transfer not in ("none", "graph"):
-            raise ConfigError(f"transfer must be 'none' or 'graph', not {cfg.transfer!r}")
+        if cfg.transfer not in TRANSFERS:
+            raise ConfigError(f"transfer must be one of {', '.join(TRANSFERS)}, not {cfg.transfer!r}")
         if cfg.node_embed and cfg.fusion != "film":
             raise ConfigError("node_embed needs fusion 'film'")
-        if cfg.transfer == "graph" and cfg.fusion == "graph":
-            raise ConfigError("transfer='graph' needs fusion 'nodes' or 'film' (node outputs shared by the batch)")
-        self.register_buffer("node_sim", neighbourhood_similarity(a), persistent=False)  # (V, V) Jaccard
+        if cfg.transfer != "none" and cfg.fusion == "graph":
+            raise ConfigError(f"transfer={cfg.transfer!r} needs fusion 'nodes' or 'film' (node outputs shared by the batch)")
+        sim = neighbourhood_similarity(a)  # (V, V) Jaccard
+        if cfg.transfer == "graph+text":  # ... and the cosine of the nodes' text embeddings, equally weighted
+            sim = 0.5 * sim + 0.5 * text_similarity(node_embeddings)
+        self.register_buffer("node_sim", sim, persistent=False)  # (V, V)
         self.register_buffer("node_type", torch.as_tensor(adjacency.node_type, dtype=torch.long), persistent=False)
         self.register_buffer("seen", torch.ones(adjacency.num_nodes, dtype=torch.bool), persistent=False)  # (V,)
         self._transfer = None  # (V, V) cached transfer_matrix, None = to compute
@@ -134,7 +137,7 @@ class GCNGrasp(GraspModel):
 
     def transferred(self, h: torch.Tensor) -> torch.Tensor:
         """Node outputs with unseen nodes' rows replaced by their borrowed mixture: (V, F) -> (V, F)."""
-        if self.cfg.transfer != "graph" or bool(self.seen.all()):
+        if self.cfg.transfer == "none" or bool(self.seen.all()):
             return h
         if self._transfer is None or self._transfer.device != h.device:
             self._transfer = transfer_matrix(self.node_sim, self.seen, self.node_type, self.cfg.transfer_tau)

@@ -4,7 +4,8 @@ A task held out of training (or added by a user with ``tog kg add-task`` and ``k
 never been judged: whatever a network makes of its node is untrained. The knowledge graph says
 which trained tasks it resembles: those used for the same object classes. With ``transfer="graph"``
 an unseen node's representation is replaced by a softmax mixture of the representations of the
-seen nodes of its type, weighted by the Jaccard similarity of their neighbour sets:
+seen nodes of its type, weighted by the Jaccard similarity of their neighbour sets (with
+``transfer="graph+text"``, by its mean with the cosine of the nodes' text embeddings):
 
     J_ij = |N(i) ∩ N(j)| / |N(i) ∪ N(j)|                       (A binary, no self-loops)
     T_ij = softmax_j ( J_ij / tau )   over seen j of i's type with J_ij > 0,   for unseen i
@@ -21,6 +22,21 @@ Shapes:
 from __future__ import annotations
 
 import torch
+
+from grasp.model.config import TRANSFERS  # noqa: F401  (the names, kept torch-free there)
+
+
+def text_similarity(e: torch.Tensor) -> torch.Tensor:
+    """Cosine similarity of every pair of nodes' text embeddings (``transfer="graph+text"`` averages
+    it with :func:`neighbourhood_similarity`: on the procedural data, over six fold assignments of
+    held-out task, copying the intent of the most similar training task by either alone recovers a
+    same-grasp ceiling of 0.605 (graph) and 0.632 (text), by their mean 0.653; see the README).
+
+    Shapes:
+        e: (V, D) -> (V, V)
+    """
+    u = torch.nn.functional.normalize(e.float(), dim=1)  # (V, D)
+    return u @ u.T
 
 
 def neighbourhood_similarity(a: torch.Tensor) -> torch.Tensor:

@@ -177,3 +177,19 @@ def test_a_study_on_another_fold_assignment_tests_other_categories(mini, tmp_pat
     (out / "runs" / "written" / "metrics.json").write_text(json.dumps(doc))
     with pytest.raises(RunError, match="split seeds 0 and 2: one fold assignment per study folder"):
         aggregate(out)
+
+
+def test_a_transfer_choice_reaches_gcngrasp_only():
+    from dataclasses import replace
+
+    from grasp.experiments.errors import RunError
+
+    study = StudyConfig(splits=("task",), run=replace(RunConfig(), transfer="graph+text"))
+    plan = study.plan()
+    assert {r.transfer for r in plan if r.model == "gcngrasp"} == {"graph+text"}
+    assert {r.transfer for r in plan if r.model != "gcngrasp"} == {None}
+    assert "transfer" not in RunConfig().to_json() and RunConfig(transfer="graph").to_json()["transfer"] == "graph"
+    with pytest.raises(RunError, match="for gcngrasp only"):
+        RunConfig(model="sgn", transfer="graph").validate()
+    with pytest.raises(RunError, match="transfer must be one of"):
+        RunConfig(transfer="nearest").validate()

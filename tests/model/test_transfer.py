@@ -39,6 +39,26 @@ def test_transfer_rows(adj):
     assert float(row[adj.index("pour")]) > float(row[adj.index("scoop")])
 
 
+def test_graph_and_text_transfer_borrows_where_the_graph_alone_has_no_donor(adj, emb):
+    from grasp.model.transfer import text_similarity
+
+    e = torch.as_tensor(emb, dtype=torch.float32)
+    cos = text_similarity(e)
+    u = e / e.norm(dim=1, keepdim=True)
+    torch.testing.assert_close(cos, u @ u.T)  # the cosine of the nodes' text embeddings
+    torch.testing.assert_close(torch.diagonal(cos), torch.ones(len(e)))
+    model = build_model("gcngrasp", CFG.with_(transfer="graph+text"), adj, emb)
+    jac = neighbourhood_similarity(adjacency_matrix(adj))
+    torch.testing.assert_close(model.node_sim, 0.5 * jac + 0.5 * cos)
+    seen = torch.ones(adj.num_nodes, dtype=torch.bool)
+    seen[adj.index("lock")] = False  # no Used-For edge: the graph gives it no donor, the text does
+    types = torch.as_tensor(adj.node_type)
+    assert torch.equal(transfer_matrix(jac, seen, types, 0.1)[adj.index("lock")], torch.eye(adj.num_nodes)[adj.index("lock")])
+    row = transfer_matrix(model.node_sim, seen, types, 0.1)[adj.index("lock")]
+    assert float(row.sum()) == pytest.approx(1.0) and float(row[adj.index("lock")]) == 0.0
+    assert all(adj.node_type[k] == adj.node_type[adj.index("lock")] for k in torch.nonzero(row).flatten().tolist())
+
+
 def _inputs():
     rng = np.random.default_rng(0)
     cloud = torch.as_tensor(rng.normal(size=(400, 3)) * [0.1, 0.03, 0.02], dtype=torch.float32)
