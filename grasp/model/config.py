@@ -105,11 +105,13 @@ class GCNGraspConfig:
         dropout), and FiLM: the GCN's task and class node embeddings (with their own text
         embeddings and a learned embedding per node) scale and shift the shape features; tasks and
         classes unseen in training borrow the node outputs of the seen ones whose graph neighbours
-        they share (``transfer="graph"``)."""
+        they share and whose text is close (``transfer="graph+text"``, since 20 December 2026: held-out
+        task same-grasp AUC over three fold assignments 0.634 against 0.599 with the graph alone,
+        fold means; held-out instance 0.785 / 0.790 against 0.793 / 0.788)."""
         enc = EncoderConfig(num_points=256, kind="pointnet", frame="gripper", local_points=128, in_features=2,
                             mlp=(64, 128, 256), fc=(256,), context="principal")
         return GCNGraspConfig(encoder=enc, gcn_hidden=128, gcn_layers=2, fusion="film", augment="mild", lr=1e-3,
-                              node_embed=64, transfer="graph")
+                              node_embed=64, transfer="graph+text")
 
     @staticmethod
     def tiny() -> "GCNGraspConfig":
