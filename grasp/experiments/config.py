@@ -52,7 +52,7 @@ class RunConfig:
     threads: int = 1  # torch intra-op threads; fixed, so results do not depend on the machine (docs/determinism.md)
     augment: str | None = None  # training augmentation, a name of grasp.model.inputs.AUGMENTATIONS (None: the preset's)
     fusion: str | None = None  # how task and class reach the score, grasp.model.config.FUSIONS (None: the preset's)
-    transfer: str | None = None  # GCNGrasp: how unseen tasks / classes borrow, grasp.model.transfer.TRANSFERS (None: the preset's)
+    transfer: str | None = None  # GCNGrasp: how unseen tasks / classes borrow, grasp.model.config.TRANSFERS (None: the preset's)
     pose_features: bool | None = None  # join the probe's pose features to the shape embedding (None: the preset's)
     val_grasps: int | None = 400  # early stopping is judged on at most this many validation grasps (None: all)
     patience: int | None = 5  # early stopping: validation AUC (mean of within-task and same-grasp) after every

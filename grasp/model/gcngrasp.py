@@ -11,12 +11,12 @@ import torch
 import torch.nn as nn
 
 from .base import GraspModel, node_table
-from .config import GCNGraspConfig
+from .config import TRANSFERS, GCNGraspConfig
 from .embeddings import NodeTable
 from .errors import ConfigError
 from .gcn import KnowledgeGCN, NodeGCN, adjacency_matrix
 from .pointnet import build_encoder
-from .transfer import TRANSFERS, neighbourhood_similarity, text_similarity, transfer_matrix
+from .transfer import neighbourhood_similarity, text_similarity, transfer_matrix
 
 
 def evaluator(in_dim: int, hidden: int, layers: int) -> nn.Sequential:

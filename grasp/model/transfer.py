@@ -23,8 +23,6 @@ from __future__ import annotations
 
 import torch
 
-from grasp.model.config import TRANSFERS  # noqa: F401  (the names, kept torch-free there)
-
 
 def text_similarity(e: torch.Tensor) -> torch.Tensor:
     """Cosine similarity of every pair of nodes' text embeddings (``transfer="graph+text"`` averages
