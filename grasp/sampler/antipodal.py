@@ -12,18 +12,23 @@ __all__ = ["antipodal_test"]
 _F = np.float32
 
 
-def antipodal_test(X, rel, Z, N, trusted, lo, hi, starts, hid, cfg: SamplerConfig):
+def antipodal_test(X, rel, Z, N, trusted, lo, hi, starts, hid, cfg: SamplerConfig, contact=None):
     """Antipodal test on the contact patches of hands whose closing-region points (grown by the
     collision margin) are given flat, hand after hand: ``X, rel, Z (T,) float32`` approach, lateral
     (relative to the jaws' centre) and height coordinates, ``N (3, T)`` normals in the hand frame,
     ``trusted (T,) bool``; segments ``starts (H,)``, ``hid (T,)``.
     Returns ``ok (H,) bool``, ``quality (H,) float`` and ``target (H, 3) float``, the mean contact
     normal (hand frame, signed towards +y) that the closing axis should be aligned with.
+    ``contact``: optional ``(T,) bool``, the points that may be contacts; the others (a skirt under
+    an outline the fingers do not span) set the extremes but are left out of the test, and each jaw
+    must first touch at least one contact.
     """
     st = starts
     cos_mu = np.cos(np.radians(cfg.friction_deg))
     left = rel <= lo + _F(cfg.contact_band)
     right = rel >= hi - _F(cfg.contact_band)
+    if contact is not None:
+        left, right = left & contact, right & contact
     ny = N[1]
     align = np.abs(ny)
     cone = (align >= _F(cos_mu)) & trusted
@@ -35,6 +40,9 @@ def antipodal_test(X, rel, Z, N, trusted, lo, hi, starts, hid, cfg: SamplerConfi
     # first touch: the points right at each jaw's extreme must be trusted and inside the cone
     tl = rel <= lo + _F(cfg.first_touch)
     tr = rel >= hi - _F(cfg.first_touch)
+    if contact is not None:
+        tl, tr = tl & contact, tr & contact
+        ok &= (seg_count(tl, st) > 0) & (seg_count(tr, st) > 0)
     cone_t = (align >= _F(np.cos(np.radians(cfg.first_touch_deg)))) & trusted
     ok &= seg_count(tl & cone_t, st) >= cfg.first_touch_fraction * seg_count(tl, st)
     ok &= seg_count(tr & cone_t, st) >= cfg.first_touch_fraction * seg_count(tr, st)

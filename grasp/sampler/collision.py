@@ -25,7 +25,8 @@ class Hands:
     X, Y: ``(T,) float32`` approach and closing coordinates relative to the hand's seed; starts
     ``(H,)``, hid ``(T,)``. What only the antipodal test needs (height z, normals in the hand frame,
     trust) is gathered for the few elements that need it: ``take_z(el) -> (k,)`` and
-    ``take(el) -> (N (3, k), trusted (k,))``. ``table``: the support plane's terms per hand
+    ``take(el) -> (N (3, k), trusted (k,))``, or with a third ``(k,)`` the outline shift of skirt points
+    (:meth:`PreparedCloud.outline_shift`, None without skirts). ``table``: the support plane's terms per hand
     (:class:`~grasp.sampler.table.TableTerms`), None without a table. ``z_source``: where the
     heights come from, for the compiled loops (:func:`~grasp.sampler.kernels.closing_bands`):
     ``(z (M,) float32, map (T,) int or None, mod)``, the height of element ``i`` being
@@ -154,8 +155,11 @@ class Placer:
 class PreparedCloud:
     """The cloud with what every stage needs (points, normals, trust), float32 copies."""
 
-    def __init__(self, pts, normals, trusted, hand: HandGeometry, cfg: SamplerConfig, reach: tuple[float, float]):
+    def __init__(self, pts, normals, trusted, hand: HandGeometry, cfg: SamplerConfig, reach: tuple[float, float],
+                 skirt_depth: np.ndarray | None = None, up: np.ndarray | None = None):
         self.pts, self.normals, self.trusted = pts, normals, trusted
+        # skirt points (SamplerConfig.skirt_span): depth below their outline (NaN: not a skirt's), the table normal
+        self.skirt_depth, self.up = skirt_depth, up
         self.pts32 = pts.astype(np.float32)
         self.pts32T = np.ascontiguousarray(self.pts32.T)  # (3, N)
         self.nrm32 = normals.astype(np.float32)
@@ -165,6 +169,14 @@ class PreparedCloud:
         self.x_reach, self.y_reach = reach  # no placement can involve points beyond these
         # ... nor, whatever the orientation about the height axis, points farther than this (squared)
         self.reach2 = min(self.corridor2, self.x_reach**2 + self.y_reach**2 + self.slab_half**2)
+
+    def outline_shift(self, p: np.ndarray, height_axis: np.ndarray):
+        """``(k,) float32`` for points ``p`` ``(k,)`` seen by hands whose height axes are ``height_axis``
+        ``(k, 3)``: how much higher (hand-frame height) the outline of each skirt point lies than the
+        point, NaN for other points; None without skirt points."""
+        if self.skirt_depth is None:
+            return None
+        return (self.skirt_depth[p] * (height_axis @ self.up)).astype(np.float32)
 
     def slab_pairs(self, origin: np.ndarray, height: np.ndarray, U: np.ndarray, V: np.ndarray, reach: bool = False,
                    points: np.ndarray | None = None):
@@ -212,7 +224,8 @@ class PreparedCloud:
         nrm, tr = self.nrm32, self.trusted
 
         def gather(el):
-            return np.einsum("ei,eji->je", take_rows(nrm, p[el]), take_rows(A, g[el])), tr[p[el]]
+            return (np.einsum("ei,eji->je", take_rows(nrm, p[el]), take_rows(A, g[el])), tr[p[el]],
+                    self.outline_shift(p[el], A[g[el], 2]))
 
         terms = None if table is None else table.terms(origin, axes[:, 0], axes[:, 1], axes[:, 2])
         return Hands(X, Y, starts, g, gather, Z.__getitem__, terms, (Z, None, 0))

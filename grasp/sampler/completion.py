@@ -220,7 +220,7 @@ def complete_by_symmetry(points: np.ndarray, viewpoints: np.ndarray, table_norma
 def support_walls(points: np.ndarray, table_normal: np.ndarray, table_offset: float, normals: np.ndarray | None = None,
                   cell: float = 0.002, max_height: float = 0.025, bottom: float = 0.002, spacing: float = 0.002,
                   max_slope_cos: float = 0.87, skirt: float = 0.01, min_rise: float = 0.003,
-                  rise_radius_cells: int = 3, plate_edges: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+                  rise_radius_cells: int = 3, plate_edges: float = 0.0, return_skirt: bool = False):
     """Vertical walls under the outline of the low parts of an object on a table: points
     ``(M, 3) float`` and their level, outward normals ``(M, 3) float``.
 
@@ -243,7 +243,10 @@ def support_walls(points: np.ndarray, table_normal: np.ndarray, table_offset: fl
     With ``plate_edges`` > 0, only the other low outline cells instead: the edges of plates and
     shells lying low (a spatula's head, the blades of scissors, a knife's blade held up by its
     handle), a band that deep under their outline (a plate's edge has a thickness the camera above
-    does not see; the sampler tries it last, see ``SamplerConfig.edge_grasps``)."""
+    does not see; the sampler tries it last, see ``SamplerConfig.edge_grasps``).
+
+    With ``return_skirt``, also ``(M,) float``: how deep each point of a skirt (under an outline
+    higher than ``max_height``) lies below its outline, NaN for the points of a wall down to the table."""
     from scipy.ndimage import binary_closing, gaussian_filter, maximum_filter
 
     up = np.asarray(table_normal, float)
@@ -264,11 +267,12 @@ def support_walls(points: np.ndarray, table_normal: np.ndarray, table_offset: fl
     # the lowest point of each outline cell, and its outermost point along the outward direction
     key = ij[:, 0] * shape[1] + ij[:, 1]
     on_edge = edge.ravel()[key]
+    none = (np.zeros((0, 3)), np.zeros((0, 3))) + ((np.zeros(0),) if return_skirt else ())
     if not on_edge.any():
-        return np.zeros((0, 3)), np.zeros((0, 3))
+        return none
     on_edge &= h >= bottom + spacing  # a stray return just above the table does not hide the underside
     if not on_edge.any():
-        return np.zeros((0, 3)), np.zeros((0, 3))
+        return none
     k, idx = key[on_edge], np.flatnonzero(on_edge)
     cells, inv = np.unique(k, return_inverse=True)
     low = np.full(len(cells), np.inf)
@@ -303,12 +307,13 @@ def support_walls(points: np.ndarray, table_normal: np.ndarray, table_offset: fl
         base = np.where(low <= max_height, bottom, np.maximum(low - skirt, bottom))
     pos, low, out, base = pos[keep], low[keep], out[keep], base[keep]
     if not len(pos):
-        return np.zeros((0, 3)), np.zeros((0, 3))
+        return none
     n_up = np.floor((low - base) / spacing).astype(int)
     rep = np.repeat(np.arange(len(pos)), n_up)
     z = np.repeat(base, n_up) + spacing * (np.arange(len(rep)) - np.repeat(np.cumsum(n_up) - n_up, n_up))
     p2, o2 = pos[rep], out[rep]
-    return p2[:, :1] * e1 + p2[:, 1:] * e2 + (z - table_offset)[:, None] * up, o2[:, :1] * e1 + o2[:, 1:] * e2
+    res = p2[:, :1] * e1 + p2[:, 1:] * e2 + (z - table_offset)[:, None] * up, o2[:, :1] * e1 + o2[:, 1:] * e2
+    return res + ((np.where(low[rep] > max_height, low[rep] - z, np.nan),) if return_skirt else ())
 
 
 class Visibility:

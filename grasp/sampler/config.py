@@ -85,6 +85,11 @@ class SamplerConfig:
     widen_crowd: float = 0.02
     voxel: float = 0.0  # with a table: thin the (completed) cloud to one point per cube of this edge (0: off)
     support_skirt: float = 0.01  # ... and skirts this deep under higher outlines (0: none)
+    # ... whose points are contacts only for hands whose fingers' height spans the skirt's outline (the
+    # widest part seen from above): under a cup's rolled lip the real wall lies millimetres inward, and
+    # fingers held below the lip press on its underside (False: always contacts, as walls; the last,
+    # unmirrored pass takes them as contacts too)
+    skirt_span: bool = True
     support_walls: float = 0.025  # with a table: walls under outlines at most this high (0: none; completion.support_walls)
     # with a table, after the passes above: up to edge_grasps more grasps (or up to widen_below // 4
     # in all, where the passes above found fewer) seeded on the parts farther than widen_crowd from

@@ -117,7 +117,7 @@ def sample_grasps(
         top = tabletop.prepare(pts, normals, table, viewpoint, cfg, hand, seed, capture)
         pts, normals, tab, vis, vis_grid = top.pts, top.normals, top.table, top.visibility, top.grid
         completed = top.added if (top.kind != tabletop.OBSERVED).any() else None
-        wall = top.kind == tabletop.WALL
+        wall = (top.kind == tabletop.WALL) | (top.kind == tabletop.SKIRT)
         # seeds: observed points above the clearance (what the completion adds is only touched)
         allowed = (tab.heights >= cfg.table_clearance) & (top.kind == tabletop.OBSERVED)
         if not allowed.any():
@@ -137,7 +137,8 @@ def sample_grasps(
     trusted = normal_reliability(pts, normals, tree, min_agreement=cfg.edge_agreement)
     placer = Placer(hand, cfg)
     reach = (hand.tip_x + hand.finger_depth + 2 * cfg.margin, placer.y_max + cfg.bin_size)
-    cloud_ = PreparedCloud(pts, normals, trusted, hand, cfg, reach)
+    skirt = (top.skirt_depth, tab.normal) if tab is not None and top.skirt_depth is not None else (None, None)
+    cloud_ = PreparedCloud(pts, normals, trusted, hand, cfg, reach, *skirt)
     clock.lap("normals")
 
     rng = np.random.default_rng(seed)
@@ -228,7 +229,8 @@ def sample_grasps(
         mirrored = top.kind == tabletop.MIRRORED
         if state["found"] < cfg.widen_below // 4 and mirrored.any():
             # still almost nothing: the symmetry may be wrong (its phantom points block the hands);
-            # once more on what was seen (and the walls), in the space the cameras saw free
+            # once more on what was seen (and the walls, and the skirts as contacts whatever the
+            # fingers span: skirt_span refuses some good hands too), in the space the cameras saw free
             real = np.flatnonzero(~mirrored)
             pts3, nrm3, frm3 = pts[real], normals[real], frame_normals[real]
             cloud3 = PreparedCloud(pts3, nrm3, trusted[real], hand, cfg, reach)
@@ -250,7 +252,8 @@ def sample_grasps(
             pts4 = np.concatenate([pts, top.edges])
             nrm4 = np.concatenate([normals, top.edge_normals])
             frm4 = np.concatenate([frame_normals, top.edge_normals])
-            cloud4 = PreparedCloud(pts4, nrm4, np.concatenate([trusted, np.ones(E, bool)]), hand, cfg, reach)
+            cloud4 = PreparedCloud(pts4, nrm4, np.concatenate([trusted, np.ones(E, bool)]), hand, cfg, reach,
+                                   None if skirt[0] is None else np.concatenate([skirt[0], np.full(E, np.nan)]), skirt[1])
             budget4 = min(int(sparse.sum()), max(16, int(np.ceil(cfg.widen_seed_factor * n))))
             seeds4 = SeedSchedule(pts4, max(16, int(np.ceil(cfg.spread_fraction * n))), budget4, rng,
                                   np.concatenate([sparse, np.zeros(E, bool)]))
@@ -348,7 +351,7 @@ def _first_pass(cloud: PreparedCloud, frame_normals, tree, idx, cfg, placer, han
         nr, gm = take_rows(cloud.nrm32, p[mm]), g[mm]
         a, b, nh = (np.einsum("mi,mi->m", nr, take_rows(W, gm)) for W in W32)
         co, so = cf[o], sf[o]
-        return np.stack([-co * a - so * b, -co * b + so * a, nh]), cloud.trusted[p[mm]]
+        return np.stack([-co * a - so * b, -co * b + so * a, nh]), cloud.trusted[p[mm]], cloud.outline_shift(p[mm], Hx[gm])
 
     z_source = (z, None, M) if table is None else (z, m_el, 0)  # take_z, for the compiled loops
     hands = Hands(X, Y, starts, hid, gather, take_z, terms, z_source)

@@ -92,8 +92,12 @@ def evaluate(hands: Hands, placer: Placer, cfg: SamplerConfig, hand: HandGeometr
         if extents:
             extent[good] = np.stack([lo, hi], 1)
         starts, _ = segments(np.bincount(sub, minlength=int(good.sum())))
-        N, tr = hands.take(el)
-        ok_g, q_g, t_g = antipodal_test(x_b, r_b, z_b, N, tr, lo[sub], hi[sub], starts, sub, cfg)
+        got = hands.take(el)  # (N, trusted) or (N, trusted, outline shift)
+        N, tr, shift = got[0], got[1], (got[2] if len(got) > 2 else None)
+        contact = None  # a skirt's point is a contact only where the fingers' height spans its outline
+        if shift is not None:
+            contact = np.isnan(shift) | (np.abs(z_b + np.nan_to_num(shift)) <= _F(hand.hand_height / 2.0))
+        ok_g, q_g, t_g = antipodal_test(x_b, r_b, z_b, N, tr, lo[sub], hi[sub], starts, sub, cfg, contact)
         ok[good], quality[good], target[good] = ok_g, q_g, t_g
     clock.lap("antipodal")
     if extents:

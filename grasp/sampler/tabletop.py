@@ -28,15 +28,15 @@ from grasp.sampler.config import SamplerConfig
 from grasp.sampler.normals import estimate_normals
 from grasp.sampler.table import Table
 
-__all__ = ["TabletopCloud", "prepare", "OBSERVED", "MIRRORED", "WALL"]
+__all__ = ["TabletopCloud", "prepare", "OBSERVED", "MIRRORED", "WALL", "SKIRT"]
 
-OBSERVED, MIRRORED, WALL = 0, 1, 2
+OBSERVED, MIRRORED, WALL, SKIRT = 0, 1, 2, 3  # SKIRT: only with SamplerConfig.skirt_span
 
 
 @dataclass
 class TabletopCloud:
     """The sampler's cloud of a tabletop capture: ``pts (N, 3)``, ``normals (N, 3)``, ``kind (N,)``
-    (OBSERVED, MIRRORED or WALL), the table and, with cameras, the seen space (``visibility``,
+    (OBSERVED, MIRRORED, WALL or SKIRT), the table and, with cameras, the seen space (``visibility``,
     ``grid``: the hand's sample points) or None."""
 
     pts: np.ndarray
@@ -47,6 +47,7 @@ class TabletopCloud:
     grid: np.ndarray | None
     edges: np.ndarray | None = None  # (E, 3) the band under low plates' outlines (config.edge_band), thinned
     edge_normals: np.ndarray | None = None  # (E, 3) their level, outward normals
+    skirt_depth: np.ndarray | None = None  # (N,) with SamplerConfig.skirt_span: depth of SKIRT points below their outline, NaN elsewhere
 
     @property
     def added(self) -> np.ndarray:
@@ -71,6 +72,7 @@ def prepare(pts: np.ndarray, normals: np.ndarray | None, table, viewpoint, cfg: 
     if normals is None:
         normals = estimate_normals(pts, cfg.normal_neighbours)
     kind = np.full(len(pts), OBSERVED, np.int8)
+    depth = None  # of the skirt's points below their outline (skirt_span)
     vis = grid = None
     if viewpoint is not None:
         vp = np.atleast_2d(np.asarray(viewpoint, float))
@@ -93,12 +95,16 @@ def prepare(pts: np.ndarray, normals: np.ndarray | None, table, viewpoint, cfg: 
             pts = np.concatenate([pts, comp.added])
             kind = np.concatenate([kind, np.full(len(comp.added), MIRRORED, np.int8)])
     if cfg.support_walls > 0:
-        walls, wall_n = support_walls(pts, tab.normal, tab.offset, normals, max_height=cfg.support_walls,
-                                      bottom=cfg.table_clearance / 2, skirt=cfg.support_skirt)
+        walls, wall_n, skirt = support_walls(pts, tab.normal, tab.offset, normals, max_height=cfg.support_walls,
+                                             bottom=cfg.table_clearance / 2, skirt=cfg.support_skirt, return_skirt=True)
         if len(walls):
             normals = np.concatenate([normals, wall_n])
             pts = np.concatenate([pts, walls])
-            kind = np.concatenate([kind, np.full(len(walls), WALL, np.int8)])
+            if cfg.skirt_span:
+                kind = np.concatenate([kind, np.where(np.isnan(skirt), WALL, SKIRT).astype(np.int8)])
+                depth = np.concatenate([np.full(len(pts) - len(walls), np.nan), skirt])
+            else:
+                kind = np.concatenate([kind, np.full(len(walls), WALL, np.int8)])
     edges = edge_n = None
     if cfg.edge_band > 0 and cfg.edge_grasps > 0 and cfg.support_walls > 0:
         edges, edge_n = support_walls(pts, tab.normal, tab.offset, normals, max_height=cfg.support_walls,
@@ -109,8 +115,9 @@ def prepare(pts: np.ndarray, normals: np.ndarray | None, table, viewpoint, cfg: 
     if vis is not None and (kind != OBSERVED).any():
         vis.footprint(pts)  # the completion's far side is under the object too
     if cfg.voxel > 0:
-        keep = _voxel_first(pts, kind, cfg.voxel)
+        keep = _voxel_first(pts, np.minimum(kind, WALL), cfg.voxel)  # a skirt's point has a wall's priority
         pts, normals, kind = pts[keep], normals[keep], kind[keep]
+        depth = None if depth is None else depth[keep]
     if len(pts) != len(tab.heights):
         tab = Table(tab.plane, pts, hand, cfg.table_clearance, cfg.table_retreat)
-    return TabletopCloud(pts, normals, kind, tab, vis, grid, edges, edge_n)
+    return TabletopCloud(pts, normals, kind, tab, vis, grid, edges, edge_n, depth)
