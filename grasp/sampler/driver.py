@@ -117,7 +117,7 @@ def sample_grasps(
         top = tabletop.prepare(pts, normals, table, viewpoint, cfg, hand, seed, capture)
         pts, normals, tab, vis, vis_grid = top.pts, top.normals, top.table, top.visibility, top.grid
         completed = top.added if (top.kind != tabletop.OBSERVED).any() else None
-        wall = (top.kind == tabletop.WALL) | (top.kind == tabletop.SKIRT)
+        wall = top.kind == tabletop.WALL
         # seeds: observed points above the clearance (what the completion adds is only touched)
         allowed = (tab.heights >= cfg.table_clearance) & (top.kind == tabletop.OBSERVED)
         if not allowed.any():

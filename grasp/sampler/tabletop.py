@@ -28,15 +28,15 @@ from grasp.sampler.config import SamplerConfig
 from grasp.sampler.normals import estimate_normals
 from grasp.sampler.table import Table
 
-__all__ = ["TabletopCloud", "prepare", "OBSERVED", "MIRRORED", "WALL", "SKIRT"]
+__all__ = ["TabletopCloud", "prepare", "OBSERVED", "MIRRORED", "WALL"]
 
-OBSERVED, MIRRORED, WALL, SKIRT = 0, 1, 2, 3  # SKIRT: only with SamplerConfig.skirt_span
+OBSERVED, MIRRORED, WALL = 0, 1, 2
 
 
 @dataclass
 class TabletopCloud:
     """The sampler's cloud of a tabletop capture: ``pts (N, 3)``, ``normals (N, 3)``, ``kind (N,)``
-    (OBSERVED, MIRRORED, WALL or SKIRT), the table and, with cameras, the seen space (``visibility``,
+    (OBSERVED, MIRRORED or WALL), the table and, with cameras, the seen space (``visibility``,
     ``grid``: the hand's sample points) or None."""
 
     pts: np.ndarray
@@ -47,7 +47,7 @@ class TabletopCloud:
     grid: np.ndarray | None
     edges: np.ndarray | None = None  # (E, 3) the band under low plates' outlines (config.edge_band), thinned
     edge_normals: np.ndarray | None = None  # (E, 3) their level, outward normals
-    skirt_depth: np.ndarray | None = None  # (N,) with SamplerConfig.skirt_span: depth of SKIRT points below their outline, NaN elsewhere
+    skirt_depth: np.ndarray | None = None  # (N,) with SamplerConfig.skirt_span: depth of a skirt's (WALL) points below their outline, NaN elsewhere
 
     @property
     def added(self) -> np.ndarray:
@@ -100,11 +100,9 @@ def prepare(pts: np.ndarray, normals: np.ndarray | None, table, viewpoint, cfg: 
         if len(walls):
             normals = np.concatenate([normals, wall_n])
             pts = np.concatenate([pts, walls])
+            kind = np.concatenate([kind, np.full(len(walls), WALL, np.int8)])
             if cfg.skirt_span:
-                kind = np.concatenate([kind, np.where(np.isnan(skirt), WALL, SKIRT).astype(np.int8)])
                 depth = np.concatenate([np.full(len(pts) - len(walls), np.nan), skirt])
-            else:
-                kind = np.concatenate([kind, np.full(len(walls), WALL, np.int8)])
     edges = edge_n = None
     if cfg.edge_band > 0 and cfg.edge_grasps > 0 and cfg.support_walls > 0:
         edges, edge_n = support_walls(pts, tab.normal, tab.offset, normals, max_height=cfg.support_walls,
@@ -115,7 +113,7 @@ def prepare(pts: np.ndarray, normals: np.ndarray | None, table, viewpoint, cfg: 
     if vis is not None and (kind != OBSERVED).any():
         vis.footprint(pts)  # the completion's far side is under the object too
     if cfg.voxel > 0:
-        keep = _voxel_first(pts, np.minimum(kind, WALL), cfg.voxel)  # a skirt's point has a wall's priority
+        keep = _voxel_first(pts, kind, cfg.voxel)
         pts, normals, kind = pts[keep], normals[keep], kind[keep]
         depth = None if depth is None else depth[keep]
     if len(pts) != len(tab.heights):
