@@ -11,7 +11,10 @@ removal, object choice, 600 candidates on the table-aware sampler with the camer
 kept for coverage), then checks against the full mesh and the table (grasp.realobjects.checks,
 independent of the cloud): collision-free and antipodal ("good"), the part each kept grasp holds
 (the part of most of the surface between the fingers). Part coverage: share of the object's
-labelled parts with at least one good kept grasp on them. Sampling time: the pipeline's
+labelled parts with at least one good kept grasp on them. Beside both, the same with each jaw's
+*mean* contact normal in the cone ("good, mean normal", "coverage, mean normal";
+grasp.mesh_checks): reported to show where the facet rule's failures are the scanned mesh's
+scattered facets on thin parts; the targets stay on the facet rule. Sampling time: the pipeline's
 sampling stage (sampler + selection), wall and process CPU seconds; medians per object.
 Targets (2 cores): coverage >= 0.95, good >= 95 %, >= 25 kept on every object, sampling <= 1.0 s
 median per capture, `tog infer` <= 1.5 s median (cpu preset, model loading excluded).
@@ -59,17 +62,19 @@ def run_capture(name, obj, checker, pose, args, config, ceiling=None):
                                 table_aware=not args.baseline, config=config)
     except GraspError as exc:
         return {"object": name, "pose": pose, "error": str(exc), "found": 0, "kept": 0, "good": 0.0, "kept_good": 0.0,
-                "coverage": 0.0, "parts_covered": [], "sampling_s": float("nan"), "pipeline_cpu_s": float("nan")}
+                "coverage": 0.0, "good_mean": 0.0, "coverage_mean": 0.0, "parts_covered": [], "sampling_s": float("nan"), "pipeline_cpu_s": float("nan")}
     cpu = time.process_time() - c0
     res = checker.check(c.sampled.poses, cap.object_pose)
     kept_good = res.good[c.kept]
     held = res.held_part[c.kept]
     covered = sorted({int(p) for p, g in zip(held, kept_good) if g and p >= 0})
+    covered_mean = {int(p) for p, g in zip(held, res.good_mean[c.kept]) if g and p >= 0}
     n_parts = len(obj.parts)
     return {"object": name, "pose": pose, "found": int(len(c.sampled.poses)), "kept": int(len(c.kept)),
             "good": float(res.good.mean()), "collision_free": float(res.collision_free.mean()),
             "antipodal": float(res.antipodal.mean()), "kept_good": float(kept_good.mean()),
             "coverage": len(covered) / n_parts, "parts_covered": [obj.part_names[i] for i in covered],
+            "good_mean": float(res.good_mean.mean()), "coverage_mean": len(covered_mean) / n_parts,
             "parts_seen": [obj.part_names[i] for i, k in enumerate(cap.parts_seen(n_parts)) if k >= 20],
             "sampling_s": c.timings["sampling"], "segmentation_s": c.timings["segmentation"],
             "pipeline_cpu_s": cpu,  # process CPU of segmentation + sampling
@@ -108,6 +113,8 @@ def summarise(rows):
         "good": sum(r["good"] * r["found"] for r in rows) / max(found, 1),
         "kept_good": sum(r["kept_good"] * r["kept"] for r in rows) / max(sum(r["kept"] for r in rows), 1),
         "coverage": float(np.mean([r["coverage"] for r in rows])),
+        "good_mean": sum(r["good_mean"] * r["found"] for r in rows) / max(found, 1),
+        "coverage_mean": float(np.mean([r["coverage_mean"] for r in rows])),
         "coverage_reachable": (float(np.nanmean([r["coverage_reachable"] for r in rows]))
                                if rows and all("coverage_reachable" in r for r in rows) else float("nan")),
         "kept_min": min(r["kept"] for r in rows), "kept_median": med([r["kept"] for r in rows]),
@@ -154,7 +161,8 @@ def main() -> None:
     load_avg = os.getloadavg()[0]
     ceilings = {}
     print(f"{'object':<26} {'found':>5} {'good':>6} {'kept good':>9} {'coverage':>8} {'kept min':>8} "
-          f"{'sampling s':>10} {'cpu s':>6} {'unreachable':>11} {'cov. reachable':>14}", flush=True)
+          f"{'sampling s':>10} {'cpu s':>6} {'unreachable':>11} {'cov. reachable':>14} {'good, mean n.':>13} {'cov., mean n.':>13}",
+          flush=True)
     for name in names:
         obj = load(name)
         checker = SceneChecker(obj)
@@ -170,14 +178,15 @@ def main() -> None:
         unreach = "" if ceiling is None else f"{len(ceiling['unreachable'])} of {len(ceiling['parts'])}"
         print(f"{name:<26} {s['found_median']:5.0f} {s['good']:6.1%} {s['kept_good']:9.1%} {s['coverage']:8.2f} "
               f"{s['kept_min']:8d} {s['sampling_s_median']:10.2f} {s['pipeline_cpu_s_median']:6.2f} {unreach:>11} "
-              f"{s['coverage_reachable']:14.2f}", flush=True)
+              f"{s['coverage_reachable']:14.2f} {s['good_mean']:13.1%} {s['coverage_mean']:13.2f}", flush=True)
     pooled = summarise(rows)
     n_unreach = sum(len(c["unreachable"]) for c in ceilings.values())
     n_parts = sum(len(c["parts"]) for c in ceilings.values())
     unreach = f"{n_unreach} of {n_parts}" if ceilings else ""
     print(f"{'all':<26} {pooled['found_median']:5.0f} {pooled['good']:6.1%} {pooled['kept_good']:9.1%} "
           f"{pooled['coverage']:8.2f} {pooled['kept_min']:8d} {pooled['sampling_s_median']:10.2f} "
-          f"{pooled['pipeline_cpu_s_median']:6.2f} {unreach:>11} {pooled['coverage_reachable']:14.2f}")
+          f"{pooled['pipeline_cpu_s_median']:6.2f} {unreach:>11} {pooled['coverage_reachable']:14.2f} "
+          f"{pooled['good_mean']:13.1%} {pooled['coverage_mean']:13.2f}")
     if ceilings:
         print("unreachable parts (no good grasp found by the search): "
               + ("; ".join(f"{n}: {', '.join(c['unreachable'])}" for n, c in ceilings.items() if c["unreachable"]) or "none")

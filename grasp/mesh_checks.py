@@ -10,6 +10,11 @@ Antipodal: closing the jaws along y, each jaw first touches the surface points w
 friction cone (facing the jaw), and the line between the two contact patches must lie inside
 the cone too.
 
+Beside it, ``antipodal_mean``: the same contacts judged by each jaw's *mean* outward normal (inside
+the cone), a rule that forgives scattered facet normals. Scanned meshes resolve the edges of thin
+parts (a knife's blade, a spoon's bowl) with facets whose normals scatter by tens of degrees about
+a well-aligned mean; a difference between the two rules there is the mesh's, not the grasp's.
+
     checker = MeshChecker(mesh, triangle_labels)
     result = checker.check(poses)           # poses (K, 4, 4)
     result.collision_free.mean(), result.antipodal.mean(), result.contact_part
@@ -28,11 +33,13 @@ __all__ = ["MeshChecker", "MeshCheck", "check_grasps"]
 @dataclass
 class MeshCheck:
     """Per-grasp results, all ``(K,)``: ``collision_free`` and ``antipodal`` bool, ``contact_part``
-    int (majority part label of the contact points, -1 when nothing is between the jaws)."""
+    int (majority part label of the contact points, -1 when nothing is between the jaws),
+    ``antipodal_mean`` bool (each jaw's mean contact normal inside the cone, see the module)."""
 
     collision_free: np.ndarray
     antipodal: np.ndarray
     contact_part: np.ndarray
+    antipodal_mean: np.ndarray | None = None
 
     @property
     def good(self) -> np.ndarray:
@@ -118,6 +125,7 @@ class MeshChecker:
         k = len(poses)
         free = np.ones(k, bool)
         anti = np.zeros(k, bool)
+        anti_mean = np.zeros(k, bool)
         part = np.full(k, -1, np.int64)
         h = self.hand
         half_h = h.hand_height / 2.0
@@ -135,14 +143,16 @@ class MeshChecker:
                 free[s + j] = not (hit_fingers.any() or hit_palm.any())
                 held = in_x_fingers & (ay < h.half_opening)
                 if held.any():
-                    a, lab = self._antipodal(y[held], local[held], self.normals[sl[held]] @ P[j, :3, 1], self.point_labels[sl[held]])
-                    anti[s + j], part[s + j] = a, lab
+                    a, lab, am = self._antipodal(y[held], self.normals[sl[held]] @ P[j, :3, :3], self.point_labels[sl[held]])
+                    anti[s + j], part[s + j], anti_mean[s + j] = a, lab, am
         grid = np.einsum("kij,nj->kni", poses[:, :3, :3], self._box_grid) + poses[:, None, :3, 3]
         occupied = self.inside(grid.reshape(-1, 3)).reshape(k, -1).any(1)
         free &= ~occupied
-        return MeshCheck(collision_free=free, antipodal=anti, contact_part=part)
+        return MeshCheck(collision_free=free, antipodal=anti, contact_part=part, antipodal_mean=anti_mean)
 
-    def _antipodal(self, y, local, normal_y, labels) -> tuple[bool, int]:
+    def _antipodal(self, y, normals, labels) -> tuple[bool, int, bool]:
+        # normals (n, 3) in the hand frame; returns (facet rule, contact part, mean-normal rule)
+        normal_y = normals[:, 1]
         # first-touch points: within contact_band of each extreme, at least three of them
         srt = np.sort(y)
         m = min(2, len(y) - 1)
@@ -151,7 +161,9 @@ class MeshChecker:
         ok_l = np.mean(normal_y[left] <= -self.cos_mu) >= self.min_cone_fraction
         ok_r = np.mean(normal_y[right] >= self.cos_mu) >= self.min_cone_fraction
         contacts = np.concatenate([labels[left], labels[right]])
-        return bool(ok_l and ok_r), int(np.bincount(contacts).argmax())
+        m_l, m_r = -normals[left].mean(0), normals[right].mean(0)
+        mean_ok = (m_l[1] >= self.cos_mu * np.linalg.norm(m_l)) and (m_r[1] >= self.cos_mu * np.linalg.norm(m_r))
+        return bool(ok_l and ok_r), int(np.bincount(contacts).argmax()), bool(mean_ok)
 
 
 def check_grasps(mesh, poses: np.ndarray, triangle_labels: np.ndarray | None = None, **kwargs) -> MeshCheck:

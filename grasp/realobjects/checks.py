@@ -5,7 +5,8 @@ part each grasp holds.
   every corner of the fingers and the palm above the table (``z >= 0`` in the scene frame), at
   the grasp and retreated ``retreat`` metres back along the approach (a hand cannot come up
   through the table);
-- antipodal: the mesh checker's friction-cone test on the mesh's first-touch points;
+- antipodal: the mesh checker's friction-cone test on the mesh's first-touch points (and, reported
+  beside it, ``antipodal_mean``: each jaw's mean contact normal in the cone, see grasp.mesh_checks);
 - held part: the part most (more than half) of the mesh surface between the fingers belongs to,
   -1 when no part has the majority or nothing is between the fingers.
 
@@ -41,6 +42,7 @@ class SceneCheck:
     antipodal: np.ndarray
     held_part: np.ndarray  # int, -1: none
     held_share: np.ndarray  # float, share of the surface between the fingers on held_part
+    antipodal_mean: np.ndarray | None = None  # bool, the mean-normal rule (grasp.mesh_checks)
 
     @property
     def collision_free(self) -> np.ndarray:
@@ -49,6 +51,11 @@ class SceneCheck:
     @property
     def good(self) -> np.ndarray:
         return self.collision_free & self.antipodal
+
+    @property
+    def good_mean(self) -> np.ndarray:
+        """``(K,) bool``: collision-free and antipodal by the mean-normal rule."""
+        return self.collision_free & self.antipodal_mean
 
     def summary(self) -> dict:
         k = max(len(self.good), 1)
@@ -105,9 +112,9 @@ class SceneChecker:
         P = as_poses(poses) if len(np.asarray(poses)) else np.zeros((0, 4, 4))
         if len(P) == 0:
             e = np.zeros(0, bool)
-            return SceneCheck(e, e, e, np.zeros(0, np.int64), np.zeros(0))
+            return SceneCheck(e, e, e, np.zeros(0, np.int64), np.zeros(0), e)
         local = invert_poses(np.asarray(object_pose, float))[None] @ P
         m = self.mesh.check(local)
         part, share = self.held(local)
         return SceneCheck(mesh_free=m.collision_free, table_free=self.table_free(P), antipodal=m.antipodal,
-                          held_part=part, held_share=share)
+                          held_part=part, held_share=share, antipodal_mean=m.antipodal_mean)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from grasp.sampler.config import SamplerConfig
-from grasp.sampler.ragged import seg_count, seg_sum
+from grasp.sampler.ragged import BIG, seg_count, seg_max, seg_min, seg_sum
 
 __all__ = ["antipodal_test"]
 
@@ -38,8 +38,19 @@ def antipodal_test(X, rel, Z, N, trusted, lo, hi, starts, hid, cfg: SamplerConfi
     ok = (n_l >= cfg.min_contacts) & (n_r >= cfg.min_contacts)
     ok &= (n_l >= cfg.min_cone_fraction * r_l) & (n_r >= cfg.min_cone_fraction * r_r)
     # first touch: the points right at each jaw's extreme must be trusted and inside the cone
-    tl = rel <= lo + _F(cfg.first_touch)
-    tr = rel >= hi - _F(cfg.first_touch)
+    if cfg.first_touch_height_cos < 1.0:
+        # ... leaving out points whose normal lies along the fingers' height (the top of a rim seen
+        # from above, within the depth noise of a jaw's extreme): the first touch is then the
+        # extreme of the others, and each jaw must have one
+        side = np.abs(N[2]) < _F(cfg.first_touch_height_cos)
+        lo2 = seg_min(np.where(side, rel, BIG), st)[hid]
+        hi2 = seg_max(np.where(side, rel, -BIG), st)[hid]
+        tl = side & (rel <= lo2 + _F(cfg.first_touch))
+        tr = side & (rel >= hi2 - _F(cfg.first_touch))
+        ok &= (seg_count(tl, st) > 0) & (seg_count(tr, st) > 0)
+    else:
+        tl = rel <= lo + _F(cfg.first_touch)
+        tr = rel >= hi - _F(cfg.first_touch)
     if contact is not None:
         tl, tr = tl & contact, tr & contact
         ok &= (seg_count(tl, st) > 0) & (seg_count(tr, st) > 0)

@@ -37,6 +37,7 @@ class SamplerConfig:
     first_touch: float = 0.0015  # points this close to a jaw's extreme touch it first
     first_touch_fraction: float = 0.5  # of the first-touch points: trusted and inside their cone
     first_touch_deg: float = 20.0  # cone of the first-touch points (the mesh check's friction cone)
+    first_touch_height_cos: float = 1.0  # first-touch points with |normal . height axis| above this are left out (1: none)
     min_contacts: int = 3  # trusted contacts inside the friction cone, per jaw
     min_support: int = 10  # points between the jaws
     margin: float = 0.002  # the hand (and its closing region) is grown by this in the checks

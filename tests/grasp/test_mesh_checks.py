@@ -46,3 +46,22 @@ def test_diagonal_grasp_on_box_edges_is_not_antipodal():
     res = checker.check(np.stack([square, diagonal]))
     assert res.antipodal.tolist() == [True, False]
     assert res.summary()["antipodal"] == pytest.approx(0.5)
+
+
+def test_the_mean_normal_rule_forgives_scattered_facets_but_not_a_tilt(rod_checker):
+    straight = pose_from_axes([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
+    tilted = pose_from_axes([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 1.0])
+    smooth = rod_checker.check(np.stack([straight, tilted]))
+    assert smooth.antipodal.tolist() == [True, False] and smooth.antipodal_mean.tolist() == [True, False]
+    # the same rod with its vertices jittered along the radius, as a scan resolves a thin edge:
+    # facet normals scatter by tens of degrees about the radial direction
+    rod = o3d.geometry.TriangleMesh.create_cylinder(0.015, 0.2, resolution=96, split=80)
+    v = np.asarray(rod.vertices)
+    side = np.abs(np.abs(v[:, 2]) - 0.1) > 1e-9
+    radial = np.zeros_like(v)
+    radial[:, :2] = v[:, :2] / np.maximum(np.linalg.norm(v[:, :2], axis=1, keepdims=True), 1e-12)
+    v[side] += radial[side] * np.random.default_rng(0).normal(0.0, 0.0005, side.sum())[:, None]
+    rod.vertices = o3d.utility.Vector3dVector(v)
+    rough = MeshChecker(rod, n_surface=40_000).check(np.stack([straight, tilted]))
+    assert not rough.antipodal[0] and rough.antipodal_mean[0]
+    assert not rough.antipodal_mean[1]
