@@ -35,7 +35,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-from grasp.candidates import tabletop_candidates  # noqa: E402
+from grasp.candidates import tabletop_candidates, tabletop_config  # noqa: E402
 from grasp.errors import GraspError  # noqa: E402
 from grasp.realobjects import DEVELOPMENT_SET, ONTOLOGY_CLASSES  # noqa: E402
 from grasp.realobjects.capture import tabletop_capture  # noqa: E402
@@ -58,13 +58,13 @@ TASK_PARTS = {
 }
 
 
-def judge_capture(name, obj, checker, pose, models: dict, n_kept: int) -> list[dict]:
+def judge_capture(name, obj, checker, pose, models: dict, n_kept: int, config=None) -> list[dict]:
     """One capture: the cases of every task of the object, for each of ``models`` ({run: model}),
-    all scoring the same candidates."""
+    all scoring the same candidates (``config``: the sampler's, default the tabletop one)."""
     cls, tasks = ONTOLOGY_CLASSES[name], TASK_PARTS[name]
     cap = tabletop_capture(obj, seed=pose)
     try:
-        c = tabletop_candidates(cap.cloud, n_kept=n_kept, seed=pose, viewpoint=cap.cameras)
+        c = tabletop_candidates(cap.cloud, n_kept=n_kept, seed=pose, viewpoint=cap.cameras, config=config)
     except GraspError as exc:
         return [{"model": run, "object": name, "pose": pose, "task": t, "error": str(exc), "right": False,
                  "right_good": False, "chance": 0.0, "reachable": False, "blind_right": False}
@@ -112,8 +112,11 @@ def main() -> None:
     ap.add_argument("--objects", default=",".join(DEVELOPMENT_SET))
     ap.add_argument("--poses", type=int, default=5, help="random poses per object (capture seeds 0..poses-1)")
     ap.add_argument("--keep", type=int, default=50, help="candidates kept and scored per capture")
+    ap.add_argument("--config", default="{}", help="JSON of grasp.sampler.SamplerConfig changes to the tabletop sampler")
     ap.add_argument("-o", "--out", default=None)
     args = ap.parse_args()
+    changes = {k: tuple(v) if isinstance(v, list) else v for k, v in json.loads(args.config).items()}
+    config = tabletop_config(**changes)
 
     from grasp.infer import ensure_default_model, load_model
 
@@ -123,7 +126,7 @@ def main() -> None:
     for name in args.objects.split(","):
         obj = load(name)
         checker = SceneChecker(obj)
-        rows += [r for p in range(args.poses) for r in judge_capture(name, obj, checker, p, models, args.keep)]
+        rows += [r for p in range(args.poses) for r in judge_capture(name, obj, checker, p, models, args.keep, config)]
         for run in runs:
             s = summarise([r for r in rows if r["object"] == name and r["model"] == run])
             print(f"{name:<26} {s['cases']:5d} {s['right']:6.1%} {s['chance']:6.1%} {s['reachable']:9.1%} "
