@@ -7,8 +7,8 @@ occupancy, one scene per connected, closed component of the mesh).
 Antipodal: closing the jaws along y, each jaw first touches the surface points within
 ``contact_band`` of the extreme of what lies between the jaws. On each jaw at least
 ``min_cone_fraction`` of those contacts must have their outward triangle normal within the
-friction cone (facing the jaw), and the line between the two contact patches must lie inside
-the cone too.
+friction cone (facing the jaw). The line between the two contact patches is not tested (the
+sampler's own antipodal test has that condition, on the cloud).
 
 Beside it, ``antipodal_mean``: the same contacts judged by each jaw's *mean* outward normal (inside
 the cone), a rule that forgives scattered facet normals. Scanned meshes resolve the edges of thin
