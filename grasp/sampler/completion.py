@@ -26,10 +26,14 @@ __all__ = ["complete_by_symmetry", "Completion", "DepthView"]
 
 
 class DepthView:
-    """What one camera at ``centre`` ``(3,)`` saw: observed ranges per direction bin, and the table."""
+    """What one camera at ``centre`` ``(3,)`` saw: observed ranges per direction bin, and the table.
+
+    ``seen``: optional ``(M, 3)``, every return of the capture (the table and anything else too);
+    then the table's range along a ray is that of the first return there, and infinite where the
+    ray returned nothing (a wall seen at a grazing angle), instead of the plane's."""
 
     def __init__(self, centre: np.ndarray, points: np.ndarray, up: np.ndarray, table_offset: float,
-                 pixel: float = 0.0025, pad: int = 40, close_holes: bool = True):
+                 pixel: float = 0.0025, pad: int = 40, close_holes: bool = True, seen: np.ndarray | None = None):
         from scipy.ndimage import minimum_filter
 
         self.c = np.asarray(centre, float)
@@ -50,6 +54,14 @@ class DepthView:
         z = np.full(self.shape, np.inf)
         np.minimum.at(z, (ij[:, 0], ij[:, 1]), rng)
         self.zbuf = minimum_filter(z, size=3, mode="constant", cval=np.inf) if close_holes else z
+        self.zall = None  # first returns of everything seen (``seen``), or None: the table plane
+        if seen is not None:
+            uv_s, rng_s = self._project(np.asarray(seen, float)[:, :3])
+            ij_s = np.floor(uv_s).astype(int) - self.lo
+            ins = np.all((ij_s >= 0) & (ij_s < np.array(self.shape)), axis=1)
+            za = z.copy()
+            np.minimum.at(za, (ij_s[ins, 0], ij_s[ins, 1]), rng_s[ins])
+            self.zall = minimum_filter(za, size=3, mode="constant", cval=np.inf) if close_holes else za
 
     def _project(self, p):
         d = p - self.c
@@ -80,6 +92,10 @@ class DepthView:
         inside = np.all((ij >= 0) & (ij < np.array(self.shape)), axis=1)
         obs = np.full(len(p), np.inf)
         obs[inside] = self.zbuf[ij[inside, 0], ij[inside, 1]]
+        if self.zall is not None:  # the first return along the ray, whatever it was
+            table = np.full(len(p), np.inf)
+            table[inside] = self.zall[ij[inside, 0], ij[inside, 1]]
+            return rng, obs, table
         ray = (p - self.c) / np.maximum(rng, 1e-12)[:, None]
         den = ray @ self.up
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -116,7 +132,7 @@ def complete_by_symmetry(points: np.ndarray, viewpoints: np.ndarray, table_norma
                          tolerance: float = 0.003, hidden_margin: float = 0.002, pixel: float = 0.0025,
                          max_contradiction: float = 0.15, contradiction_weight: int = 6,
                          second_plane: bool = False, second_contradiction: float = 0.01,
-                         second_support: float = 0.25, second_angle: float = 30.0) -> Completion:
+                         second_support: float = 0.25, second_angle: float = 30.0, seen: np.ndarray | None = None) -> Completion:
     """Mirror ``points`` ``(N, 3)`` (one object, above the table ``table_normal . p + table_offset
     = 0``, ``table_normal`` unit and towards the object) about the vertical plane that agrees best
     with what the cameras at ``viewpoints`` ``(V, 3)`` saw; returns a :class:`Completion` whose
@@ -131,7 +147,11 @@ def complete_by_symmetry(points: np.ndarray, viewpoints: np.ndarray, table_norma
     little; the second is the plane most across the line of sight (mapping the near side onto the
     far side) among those at least ``second_angle`` degrees from the best that are contradicted
     hardly more than it (``second_contradiction`` of the sample) and supported by at least
-    ``second_support`` of its support."""
+    ``second_support`` of its support. ``seen``: optional ``(M, 3+)``, everything the cameras saw
+    (the table included): where no plane of the search passes as the second, the planes are judged
+    again with the table seen only along rays that returned something (:class:`DepthView`; a
+    tapered cup's near wall at a grazing angle returns nothing, and the table plane behind it would
+    contradict every plane across the line of sight)."""
     pts = np.asarray(points, float)
     up = np.asarray(table_normal, float)
     views = [DepthView(c, pts, up, table_offset, pixel=pixel) for c in np.atleast_2d(viewpoints)]
@@ -145,12 +165,12 @@ def complete_by_symmetry(points: np.ndarray, viewpoints: np.ndarray, table_norma
     _, vecs = np.linalg.eigh(h.T @ h)
     phis = np.concatenate([np.linspace(0, np.pi, angles, endpoint=False), np.arctan2(vecs[1], vecs[0]) % np.pi])
 
-    def scores(m, rhos, p):  # (score, support, contradictions) of the planes m . x = rho for each of rhos
+    def scores(m, rhos, p, vs=views):  # (score, support, contradictions) of the planes m . x = rho for each of rhos
         d = p @ m
         q = (p[None] - (2.0 * (d[None] - np.asarray(rhos, float)[:, None]))[..., None] * m).reshape(-1, 3)
         sup = np.zeros(len(q), bool)
         bad = np.zeros(len(q), bool)
-        for v in views:
+        for v in vs:
             r, obs, table = v.observed(q)
             front = np.minimum(obs, table)
             bad |= r < front - tolerance
@@ -170,7 +190,7 @@ def complete_by_symmetry(points: np.ndarray, viewpoints: np.ndarray, table_norma
             if s > best[0]:
                 best = (s, m, rho, sup, bad)
 
-    def refine(best, accept=lambda su, ba: True):  # finer offsets and angles about a plane
+    def refine(best, accept=lambda su, ba: True, vs=views):  # finer offsets and angles about a plane
         _, m, rho, _, _ = best
         phi0 = np.arctan2(m @ e2, m @ e1)
         w = sample @ m
@@ -178,7 +198,7 @@ def complete_by_symmetry(points: np.ndarray, viewpoints: np.ndarray, table_norma
         for dphi in np.radians(np.linspace(-6, 6, 7)):
             mm = np.cos(phi0 + dphi) * e1 + np.sin(phi0 + dphi) * e2
             rrs = rho + np.linspace(-step, step, 9)
-            for rr, (s, su, ba) in zip(rrs, scores(mm, rrs, sample)):
+            for rr, (s, su, ba) in zip(rrs, scores(mm, rrs, sample, vs)):
                 if s > best[0] and accept(su, ba):
                     best = (s, mm, rr, su, ba)
         return best
@@ -198,10 +218,25 @@ def complete_by_symmetry(points: np.ndarray, viewpoints: np.ndarray, table_norma
             return ba <= limit and su >= second_support * sup
 
         cands = [g for g in grid if ok2(g[3], g[4]) and abs(g[1] @ m) <= cos_apart]
+        accept, vs = ok2, views
+        if not cands and seen is not None:  # judged again by what returned (see above)
+            vs = [DepthView(v.c, pts, up, table_offset, pixel=pixel, seen=seen) for v in views]
+            _, sup_s, bad_s = scores(m, [rho], sample, vs)[0]
+
+            def accept(su, ba):
+                return ba <= bad_s + second_contradiction * len(sample) and su >= second_support * sup_s
+
+            for phi in phis:
+                mm = np.cos(phi) * e1 + np.sin(phi) * e2
+                if abs(mm @ m) > cos_apart:
+                    continue
+                w = sample @ mm
+                rhos = np.linspace(np.quantile(w, 0.1), np.quantile(w, 0.9), offsets)
+                cands += [(s, mm, rr, su, ba) for rr, (s, su, ba) in zip(rhos, scores(mm, rhos, sample, vs)) if accept(su, ba)]
         if cands:
             across = max(abs(g[1] @ f) for g in cands)
             sec = max((g for g in cands if abs(g[1] @ f) >= across - 1e-9), key=lambda g: g[0])
-            sec = refine(sec, ok2)
+            sec = refine(sec, accept, vs)
             planes.append((sec[1], float(sec[2])))
     added, source, plane_of = [], [], []
     for i, (mm, rr) in enumerate(planes):

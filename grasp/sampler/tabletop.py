@@ -78,15 +78,16 @@ def prepare(pts: np.ndarray, normals: np.ndarray | None, table, viewpoint, cfg: 
         vp = np.atleast_2d(np.asarray(viewpoint, float))
         if vp.ndim != 2 or vp.shape[1] != 3 or not np.all(np.isfinite(vp)):
             raise CloudError(f"viewpoint must be a finite (3,) or (V, 3) array of camera centres, got shape {vp.shape}")
+        seen = None  # everything the cameras saw, with capture
+        if capture is not None and (cfg.unseen_occupied or cfg.lost_returns):
+            seen = np.asarray(capture, float)
+            if seen.ndim != 2 or seen.shape[1] < 3 or not np.all(np.isfinite(seen[:, :3])):
+                raise CloudError(f"capture must be a finite (M, 3+) array, got shape {seen.shape}")
+            seen = seen[:, :3]
         if cfg.unseen_occupied:
-            seen = pts
-            if capture is not None:
-                seen = np.asarray(capture, float)
-                if seen.ndim != 2 or seen.shape[1] < 3 or not np.all(np.isfinite(seen[:, :3])):
-                    raise CloudError(f"capture must be a finite (M, 3+) array, got shape {seen.shape}")
-                seen = seen[:, :3]
-            vis, grid = Visibility(seen, vp, tab.normal, tab.offset, pts), hand_grid(hand)
-        comp = complete_by_symmetry(pts, vp, tab.normal, tab.offset, seed=seed, second_plane=cfg.second_mirror)
+            vis, grid = Visibility(pts if seen is None else seen, vp, tab.normal, tab.offset, pts), hand_grid(hand)
+        comp = complete_by_symmetry(pts, vp, tab.normal, tab.offset, seed=seed, second_plane=cfg.second_mirror,
+                                    seen=seen if cfg.lost_returns else None)
         if len(comp.added):
             if vis is not None and cfg.mirror_visibility:
                 planes = comp.planes if cfg.second_mirror_visibility else comp.planes[:1]
