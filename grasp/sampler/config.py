@@ -70,14 +70,15 @@ class SamplerConfig:
     unseen_occupied: bool = True  # with a viewpoint: hands must stay in the space the camera(s) saw free
     mirror_visibility: bool = True  # ... or whose mirror image they saw free (the completion's planes)
     second_mirror: bool = True  # with a viewpoint: a second symmetry plane across the line of sight (bowls, cups)
-    # ... where none passes, judged again with the table seen only along rays that returned something
-    # (the whole capture given: a wall at a grazing angle returns nothing and hides no table)
-    lost_returns: bool = True
     second_mirror_visibility: bool = True  # ... which also frees the unseen space (mirror_visibility)
     # ... and, with two planes and a round footprint (a bowl, a cup standing), so do turns by
     # multiples of 360 / turn_visibility degrees about their common axis, over the footprint (0: none;
     # see Visibility.set_mirror)
     turn_visibility: int = 12
+    # with a viewpoint and the whole capture: where no second mirror plane passes, the planes are judged
+    # again with the table seen only along rays that returned something (a wall at a grazing angle
+    # returns nothing and shows no table behind it)
+    lost_returns: bool = True
     # with a table, when fewer than widen_below grasps are found (a bowl's slanted walls, thin
     # parts): one more pass with widen_orientations times the orientations (between the first
     # ones), the widen_tips shallow depths too, and widen_seed_factor seeds per requested grasp on
