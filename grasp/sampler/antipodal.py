@@ -47,12 +47,12 @@ def antipodal_test(X, rel, Z, N, trusted, lo, hi, starts, hid, cfg: SamplerConfi
         hi2 = seg_max(np.where(side, rel, -BIG), st)[hid]
         tl = side & (rel <= lo2 + _F(cfg.first_touch))
         tr = side & (rel >= hi2 - _F(cfg.first_touch))
-        ok &= (seg_count(tl, st) > 0) & (seg_count(tr, st) > 0)
     else:
         tl = rel <= lo + _F(cfg.first_touch)
         tr = rel >= hi - _F(cfg.first_touch)
     if contact is not None:
         tl, tr = tl & contact, tr & contact
+    if contact is not None or cfg.first_touch_height_cos < 1.0:  # some points were left out: each jaw needs one
         ok &= (seg_count(tl, st) > 0) & (seg_count(tr, st) > 0)
     cone_t = (align >= _F(np.cos(np.radians(cfg.first_touch_deg)))) & trusted
     ok &= seg_count(tl & cone_t, st) >= cfg.first_touch_fraction * seg_count(tl, st)

@@ -179,16 +179,22 @@ def complete_by_symmetry(points: np.ndarray, viewpoints: np.ndarray, table_norma
         su, ba = sup.reshape(len(rhos), -1).sum(1), bad.reshape(len(rhos), -1).sum(1)
         return [(int(a) - contradiction_weight * int(b), int(a), int(b)) for a, b in zip(su, ba)]
 
+    def search(vs=views, skip=lambda m: False):  # every plane of the search: (score, normal, offset, support, contradictions)
+        out = []
+        for phi in phis:
+            m = np.cos(phi) * e1 + np.sin(phi) * e2
+            if skip(m):
+                continue
+            w = sample @ m
+            rhos = np.linspace(np.quantile(w, 0.1), np.quantile(w, 0.9), offsets)
+            out += [(s, m, rho, su, ba) for rho, (s, su, ba) in zip(rhos, scores(m, rhos, sample, vs))]
+        return out
+
+    grid = search()
     best = (-np.inf, None, None, 0, 0)
-    grid = []  # every plane of the search: (score, normal, offset, support, contradictions)
-    for phi in phis:
-        m = np.cos(phi) * e1 + np.sin(phi) * e2
-        w = sample @ m
-        rhos = np.linspace(np.quantile(w, 0.1), np.quantile(w, 0.9), offsets)
-        for rho, (s, sup, bad) in zip(rhos, scores(m, rhos, sample)):
-            grid.append((s, m, rho, sup, bad))
-            if s > best[0]:
-                best = (s, m, rho, sup, bad)
+    for g in grid:  # the first of the highest scores
+        if g[0] > best[0]:
+            best = g
 
     def refine(best, accept=lambda su, ba: True, vs=views):  # finer offsets and angles about a plane
         _, m, rho, _, _ = best
@@ -226,13 +232,7 @@ def complete_by_symmetry(points: np.ndarray, viewpoints: np.ndarray, table_norma
             def accept(su, ba):
                 return ba <= bad_s + second_contradiction * len(sample) and su >= second_support * sup_s
 
-            for phi in phis:
-                mm = np.cos(phi) * e1 + np.sin(phi) * e2
-                if abs(mm @ m) > cos_apart:
-                    continue
-                w = sample @ mm
-                rhos = np.linspace(np.quantile(w, 0.1), np.quantile(w, 0.9), offsets)
-                cands += [(s, mm, rr, su, ba) for rr, (s, su, ba) in zip(rhos, scores(mm, rhos, sample, vs)) if accept(su, ba)]
+            cands = [g for g in search(vs, lambda mm: abs(mm @ m) > cos_apart) if accept(g[3], g[4])]
         if cands:
             across = max(abs(g[1] @ f) for g in cands)
             sec = max((g for g in cands if abs(g[1] @ f) >= across - 1e-9), key=lambda g: g[0])
