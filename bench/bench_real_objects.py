@@ -40,7 +40,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-from grasp.candidates import tabletop_candidates, tabletop_config  # noqa: E402
+from grasp.candidates import tabletop_candidates, tabletop_config_json  # noqa: E402
 from grasp.errors import GraspError  # noqa: E402
 from grasp.realobjects import DEVELOPMENT_SET, ONTOLOGY_CLASSES  # noqa: E402
 from grasp.realobjects.capture import tabletop_capture  # noqa: E402
@@ -154,8 +154,10 @@ def main() -> None:
     ap.add_argument("--no-ceiling", action="store_true", help="skip the reachability search (the coverage ceiling)")
     ap.add_argument("-o", "--out", default=None)
     args = ap.parse_args()
-    changes = {k: tuple(v) if isinstance(v, list) else v for k, v in json.loads(args.config).items()}
-    config = None if args.baseline else tabletop_config(**changes)
+    try:
+        config = None if args.baseline else tabletop_config_json(args.config)
+    except ValueError as exc:
+        ap.error(str(exc))
     names = args.objects.split(",")
     rows, per_object = [], {}
     load_avg = os.getloadavg()[0]

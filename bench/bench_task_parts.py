@@ -35,7 +35,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-from grasp.candidates import tabletop_candidates, tabletop_config  # noqa: E402
+from grasp.candidates import tabletop_candidates, tabletop_config_json  # noqa: E402
 from grasp.errors import GraspError  # noqa: E402
 from grasp.realobjects import DEVELOPMENT_SET, ONTOLOGY_CLASSES  # noqa: E402
 from grasp.realobjects.capture import tabletop_capture  # noqa: E402
@@ -115,8 +115,10 @@ def main() -> None:
     ap.add_argument("--config", default="{}", help="JSON of grasp.sampler.SamplerConfig changes to the tabletop sampler")
     ap.add_argument("-o", "--out", default=None)
     args = ap.parse_args()
-    changes = {k: tuple(v) if isinstance(v, list) else v for k, v in json.loads(args.config).items()}
-    config = tabletop_config(**changes)
+    try:
+        config = tabletop_config_json(args.config)
+    except ValueError as exc:
+        ap.error(str(exc))
 
     from grasp.infer import ensure_default_model, load_model
 

@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["Candidates", "tabletop_candidates", "tabletop_config", "TABLETOP", "KEEP_ABOVE", "OBJECT_EPS", "SAMPLER_POINTS"]
+__all__ = ["Candidates", "tabletop_candidates", "tabletop_config", "tabletop_config_json", "TABLETOP", "KEEP_ABOVE", "OBJECT_EPS", "SAMPLER_POINTS"]
 
 KEEP_ABOVE = 0.003  # metres over the table plane: above this, a point is the objects' (depth noise ~1 mm)
 OBJECT_EPS = 0.015  # DBSCAN distance between neighbours of one object (a mug's handle seen over its rim)
@@ -40,6 +40,29 @@ def tabletop_config(**changes):
     from grasp.sampler import SamplerConfig
 
     return SamplerConfig(**{**TABLETOP, **changes})
+
+
+def tabletop_config_json(text: str):
+    """:func:`tabletop_config` with the changes given as a JSON object (lists become tuples), as the
+    benchmarks take them; raises ValueError with one line on bad JSON or an unknown field."""
+    import json
+    from dataclasses import fields
+
+    from grasp.sampler import SamplerConfig
+
+    try:
+        changes = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"sampler config is not JSON: {exc}") from None
+    if not isinstance(changes, dict):
+        raise ValueError("sampler config must be a JSON object of SamplerConfig fields")
+    unknown = sorted(set(changes) - {f.name for f in fields(SamplerConfig)})
+    if unknown:
+        raise ValueError(f"unknown SamplerConfig field(s): {', '.join(unknown)}")
+    try:
+        return tabletop_config(**{k: tuple(v) if isinstance(v, list) else v for k, v in changes.items()})
+    except TypeError as exc:  # a value of the wrong type, met by a check in SamplerConfig
+        raise ValueError(f"bad sampler config: {exc}") from None
 
 
 @dataclass

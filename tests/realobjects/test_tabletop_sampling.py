@@ -423,3 +423,15 @@ def test_a_tapered_cup_whose_near_wall_returned_nothing_is_still_mirrored_across
     assert kept[0] < 25 <= kept[1]
     res = SceneChecker(cup, n_surface=60_000).check(c.poses, cap.object_pose)
     assert {cup.part_names[k] for k in res.held_part[res.good] if k >= 0} == {"rim", "body"}
+
+
+def test_sampler_changes_from_json_are_checked_with_one_line_errors():
+    from grasp.candidates import tabletop_config, tabletop_config_json
+
+    assert tabletop_config_json('{"first_touch_height_cos": 0.7, "widen_tips": [0.01]}') == tabletop_config(
+        first_touch_height_cos=0.7, widen_tips=(0.01,))
+    for bad, says in [("{bad", "not JSON"), ("[1]", "JSON object"), ('{"nope": 1}', "unknown SamplerConfig field(s): nope"),
+                      ('{"friction_deg": 95}', "friction_deg"), ('{"friction_deg": "x"}', "bad sampler config")]:
+        with pytest.raises(ValueError) as err:
+            tabletop_config_json(bad)
+        assert says in str(err.value) and "\n" not in str(err.value)
