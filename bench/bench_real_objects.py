@@ -9,13 +9,14 @@ For each object of the development set (grasp.realobjects.DEVELOPMENT_SET) and p
 and moved on the table), the pipeline of `tog infer` up to scoring (grasp.candidates: table
 removal, object choice, 600 candidates on the table-aware sampler with the camera centre, 50
 kept for coverage), then checks against the full mesh and the table (grasp.realobjects.checks,
-independent of the cloud): collision-free and antipodal ("good"), the part each kept grasp holds
-(the part of most of the surface between the fingers). Part coverage: share of the object's
-labelled parts with at least one good kept grasp on them. Beside both, the same with each jaw's
-*mean* contact normal in the cone ("good, mean normal", "coverage, mean normal";
-grasp.mesh_checks): reported to show where the facet rule's failures are the scanned mesh's
-scattered facets on thin parts; the targets stay on the facet rule. Sampling time: the pipeline's
-sampling stage (sampler + selection), wall and process CPU seconds; medians per object.
+independent of the cloud): collision-free and antipodal ("good", the mesh check's default rule:
+each jaw's mean contact normal and the line between the contact patches in the friction cone),
+the part each kept grasp holds (the part of most of the surface between the fingers). Part
+coverage: share of the object's labelled parts with at least one good kept grasp on them. Beside
+both, the same by the facet rule ("good, facet", "cov., facet": half of each jaw's first-touch
+facets in the cone, the benchmark's rule until 20 December 2026, which refuses every grasp across
+an edge thinner than about 1 mm, see grasp.mesh_checks). Sampling time: the pipeline's sampling
+stage (sampler + selection), wall and process CPU seconds; medians per object.
 Targets (2 cores): coverage >= 0.95, good >= 95 %, >= 25 kept on every object, sampling <= 1.0 s
 median per capture, `tog infer` <= 1.5 s median (cpu preset, model loading excluded).
 
@@ -62,19 +63,19 @@ def run_capture(name, obj, checker, pose, args, config, ceiling=None):
                                 table_aware=not args.baseline, config=config)
     except GraspError as exc:
         return {"object": name, "pose": pose, "error": str(exc), "found": 0, "kept": 0, "good": 0.0, "kept_good": 0.0,
-                "coverage": 0.0, "good_mean": 0.0, "coverage_mean": 0.0, "parts_covered": [], "sampling_s": float("nan"), "pipeline_cpu_s": float("nan")}
+                "coverage": 0.0, "good_facet": 0.0, "coverage_facet": 0.0, "parts_covered": [], "sampling_s": float("nan"), "pipeline_cpu_s": float("nan")}
     cpu = time.process_time() - c0
     res = checker.check(c.sampled.poses, cap.object_pose)
     kept_good = res.good[c.kept]
     held = res.held_part[c.kept]
     covered = sorted({int(p) for p, g in zip(held, kept_good) if g and p >= 0})
-    covered_mean = {int(p) for p, g in zip(held, res.good_mean[c.kept]) if g and p >= 0}
+    covered_facet = {int(p) for p, g in zip(held, res.good_facet[c.kept]) if g and p >= 0}
     n_parts = len(obj.parts)
     return {"object": name, "pose": pose, "found": int(len(c.sampled.poses)), "kept": int(len(c.kept)),
             "good": float(res.good.mean()), "collision_free": float(res.collision_free.mean()),
             "antipodal": float(res.antipodal.mean()), "kept_good": float(kept_good.mean()),
             "coverage": len(covered) / n_parts, "parts_covered": [obj.part_names[i] for i in covered],
-            "good_mean": float(res.good_mean.mean()), "coverage_mean": len(covered_mean) / n_parts,
+            "good_facet": float(res.good_facet.mean()), "coverage_facet": len(covered_facet) / n_parts,
             "parts_seen": [obj.part_names[i] for i, k in enumerate(cap.parts_seen(n_parts)) if k >= 20],
             "sampling_s": c.timings["sampling"], "segmentation_s": c.timings["segmentation"],
             "pipeline_cpu_s": cpu,  # process CPU of segmentation + sampling
@@ -113,8 +114,8 @@ def summarise(rows):
         "good": sum(r["good"] * r["found"] for r in rows) / max(found, 1),
         "kept_good": sum(r["kept_good"] * r["kept"] for r in rows) / max(sum(r["kept"] for r in rows), 1),
         "coverage": float(np.mean([r["coverage"] for r in rows])),
-        "good_mean": sum(r["good_mean"] * r["found"] for r in rows) / max(found, 1),
-        "coverage_mean": float(np.mean([r["coverage_mean"] for r in rows])),
+        "good_facet": sum(r["good_facet"] * r["found"] for r in rows) / max(found, 1),
+        "coverage_facet": float(np.mean([r["coverage_facet"] for r in rows])),
         "coverage_reachable": (float(np.nanmean([r["coverage_reachable"] for r in rows]))
                                if rows and all("coverage_reachable" in r for r in rows) else float("nan")),
         "kept_min": min(r["kept"] for r in rows), "kept_median": med([r["kept"] for r in rows]),
@@ -163,7 +164,7 @@ def main() -> None:
     load_avg = os.getloadavg()[0]
     ceilings = {}
     print(f"{'object':<26} {'found':>5} {'good':>6} {'kept good':>9} {'coverage':>8} {'kept min':>8} "
-          f"{'sampling s':>10} {'cpu s':>6} {'unreachable':>11} {'cov. reachable':>14} {'good, mean n.':>13} {'cov., mean n.':>13}",
+          f"{'sampling s':>10} {'cpu s':>6} {'unreachable':>11} {'cov. reachable':>14} {'good, facet':>11} {'cov., facet':>11}",
           flush=True)
     for name in names:
         obj = load(name)
@@ -180,7 +181,7 @@ def main() -> None:
         unreach = "" if ceiling is None else f"{len(ceiling['unreachable'])} of {len(ceiling['parts'])}"
         print(f"{name:<26} {s['found_median']:5.0f} {s['good']:6.1%} {s['kept_good']:9.1%} {s['coverage']:8.2f} "
               f"{s['kept_min']:8d} {s['sampling_s_median']:10.2f} {s['pipeline_cpu_s_median']:6.2f} {unreach:>11} "
-              f"{s['coverage_reachable']:14.2f} {s['good_mean']:13.1%} {s['coverage_mean']:13.2f}", flush=True)
+              f"{s['coverage_reachable']:14.2f} {s['good_facet']:11.1%} {s['coverage_facet']:11.2f}", flush=True)
     pooled = summarise(rows)
     n_unreach = sum(len(c["unreachable"]) for c in ceilings.values())
     n_parts = sum(len(c["parts"]) for c in ceilings.values())
@@ -188,7 +189,7 @@ def main() -> None:
     print(f"{'all':<26} {pooled['found_median']:5.0f} {pooled['good']:6.1%} {pooled['kept_good']:9.1%} "
           f"{pooled['coverage']:8.2f} {pooled['kept_min']:8d} {pooled['sampling_s_median']:10.2f} "
           f"{pooled['pipeline_cpu_s_median']:6.2f} {unreach:>11} {pooled['coverage_reachable']:14.2f} "
-          f"{pooled['good_mean']:13.1%} {pooled['coverage_mean']:13.2f}")
+          f"{pooled['good_facet']:11.1%} {pooled['coverage_facet']:11.2f}")
     if ceilings:
         print("unreachable parts (no good grasp found by the search): "
               + ("; ".join(f"{n}: {', '.join(c['unreachable'])}" for n, c in ceilings.items() if c["unreachable"]) or "none")
@@ -199,7 +200,8 @@ def main() -> None:
     misses += [f"{n}: good {s['good']:.1%}" for n, s in per_object.items() if s["good"] < TARGETS["good"]]
     misses += [f"{n}: {s['kept_min']} kept" for n, s in per_object.items() if s["kept_min"] < TARGETS["kept"]]
     print("objects below a target: " + ("; ".join(misses) or "none"))
-    doc = {"args": vars(args), "per_object": per_object, "pooled": pooled, "rows": rows, "targets": TARGETS,
+    doc = {"args": vars(args), "rule": checker.mesh.rule, "per_object": per_object, "pooled": pooled, "rows": rows,
+           "targets": TARGETS,
            "ceiling": ceilings,
            "load_average": [load_avg, os.getloadavg()[0]]}
     if args.out:

@@ -40,7 +40,8 @@ def evaluate(kind: str, seed: int, n: int, points: int, noise: float) -> dict:
     mesh, labels, names = build(kind, seed)
     pts, _ = sample_cloud(mesh, points, seed=seed, noise=noise)
     res = sample_grasps(pts, n=n, seed=seed)
-    check = MeshChecker(mesh, labels, n_surface=100_000, seed=seed).check(res.poses)
+    # the facet rule, the stricter one (grasp.mesh_checks), as when the README's figures were measured
+    check = MeshChecker(mesh, labels, n_surface=100_000, seed=seed, rule="facet").check(res.poses)
     picked = select(res.poses, 25)
     area = part_areas(mesh, labels, len(names))
     parts = {}

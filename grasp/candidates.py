@@ -31,8 +31,10 @@ SAMPLER_POINTS = 4096  # the sampler sees a random subset of the object of this 
 
 #: SamplerConfig changes on a table (bench/bench_real_objects.py): the completed cloud thinned to one
 #: point per 3 mm cube (the collision checks' resolution), 8 approach directions per hand axis (the
-#: table's families add two axes), seeds up to 1.5 per requested grasp
-TABLETOP = {"voxel": 0.003, "n_orientations": 8, "max_seed_factor": 1.5}
+#: table's families add two axes), seeds up to 1.5 per requested grasp, and first-touch points whose
+#: normal lies along the fingers' height left out of the first-touch test (a cup's lip seen from
+#: above, across from a level hand at its rim; since 20 December 2026, see the README)
+TABLETOP = {"voxel": 0.003, "n_orientations": 8, "max_seed_factor": 1.5, "first_touch_height_cos": 0.7}
 
 
 def tabletop_config(**changes):

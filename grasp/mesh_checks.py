@@ -5,15 +5,30 @@ or the palm box, and no point of those boxes lies inside the solid (open3d ``Ray
 occupancy, one scene per connected, closed component of the mesh).
 
 Antipodal: closing the jaws along y, each jaw first touches the surface points within
-``contact_band`` of the extreme of what lies between the jaws. On each jaw at least
-``min_cone_fraction`` of those contacts must have their outward triangle normal within the
-friction cone (facing the jaw). The line between the two contact patches is not tested (the
-sampler's own antipodal test has that condition, on the cloud).
+``contact_band`` of the extreme of what lies between the jaws (at least three). Two rules judge
+those contacts, both with the friction cone about the closing axis (facing the jaw):
 
-Beside it, ``antipodal_mean``: the same contacts judged by each jaw's *mean* outward normal (inside
-the cone), a rule that forgives scattered facet normals. Scanned meshes resolve the edges of thin
-parts (a knife's blade, a spoon's bowl) with facets whose normals scatter by tens of degrees about
-a well-aligned mean; a difference between the two rules there is the mesh's, not the grasp's.
+- ``"mean"`` (the default, ``rule=``): each jaw's *mean* outward normal of its contacts lies inside
+  the cone. A flat pad touches a smooth surface where the surface's normal is the closing axis,
+  if that extreme lies under the pad; the band about such an extreme is symmetric about it, so
+  its mean normal is the axis. Where the pad's border meets a slope instead, the band's normals
+  all lean one way and the mean leaves the cone. On a convex edge the mean of its faces' normals
+  stands for the pad's own normal, which is the contact normal of a rigid pad on an edge (a box
+  turned 10 degrees between the pads passes: its faces are 10 degrees off; the squeeze turns it
+  flush).
+- ``"facet"``: on each jaw at least ``min_cone_fraction`` of the contacts have their own normal
+  inside the cone (the rule of the benchmarks until 20 December 2026). The band has a fixed
+  depth ``b``; on a smooth rod of radius ``r`` closed on exactly across, it covers the surface up
+  to ``acos(1 - b / r)`` either side of the extreme, so with ``b`` = 0.25 mm and a 20 degree cone
+  fewer than half its normals lie in the cone for any ``r`` under 1.07 mm (a test checks 0.8 mm):
+  the rule refuses every grasp across a thin edge (a knife's blade, a spoon's or bowl's rim)
+  however well it is aligned, and scanned edges' scattered facets make it worse.
+
+Both are computed (``antipodal_facet``, ``antipodal_mean``); ``antipodal`` is the chosen one.
+Neither tests the line between the two contact patches (the sampler's own antipodal test has
+that condition, on the cloud): on a handle the two jaws' extremes often lie at opposite ends of the
+fingers' height (the knife's pose 0: 72 of 186 candidates, 12 mm apart along it), a twist that the
+squeeze undoes.
 
     checker = MeshChecker(mesh, triangle_labels)
     result = checker.check(poses)           # poses (K, 4, 4)
@@ -27,19 +42,23 @@ import numpy as np
 
 from grasp.geometry import DEFAULT_HAND, HandGeometry, as_poses
 
-__all__ = ["MeshChecker", "MeshCheck", "check_grasps"]
+__all__ = ["MeshChecker", "MeshCheck", "check_grasps", "RULES"]
+
+RULES = ("mean", "facet")  # MeshChecker(rule=...): the antipodal rules (see the module)
 
 
 @dataclass
 class MeshCheck:
-    """Per-grasp results, all ``(K,)``: ``collision_free`` and ``antipodal`` bool, ``contact_part``
-    int (majority part label of the contact points, -1 when nothing is between the jaws),
-    ``antipodal_mean`` bool (each jaw's mean contact normal inside the cone, see the module)."""
+    """Per-grasp results, all ``(K,)``: ``collision_free`` and ``antipodal`` bool (by ``rule``),
+    ``contact_part`` int (majority part label of the contact points, -1 when nothing is between the
+    jaws), ``antipodal_facet`` and ``antipodal_mean`` bool (the two rules, see the module)."""
 
     collision_free: np.ndarray
     antipodal: np.ndarray
     contact_part: np.ndarray
-    antipodal_mean: np.ndarray | None = None
+    antipodal_facet: np.ndarray
+    antipodal_mean: np.ndarray
+    rule: str = "mean"
 
     @property
     def good(self) -> np.ndarray:
@@ -62,7 +81,8 @@ class MeshChecker:
 
     mesh: ``open3d.geometry.TriangleMesh`` (outward triangle orientation); triangle_labels:
     optional ``(T,) int`` part labels; n_surface: surface samples used for contacts and
-    collisions (their density must resolve the thinnest part).
+    collisions (their density must resolve the thinnest part); rule: ``"mean"`` or ``"facet"``, the
+    antipodal rule of ``antipodal`` and ``good`` (see the module; both are always computed).
     """
 
     def __init__(
@@ -75,6 +95,7 @@ class MeshChecker:
         min_cone_fraction: float = 0.5,
         n_surface: int = 150_000,
         seed: int = 0,
+        rule: str = "mean",
     ):
         import open3d as o3d
 
@@ -82,6 +103,9 @@ class MeshChecker:
 
         if len(mesh.triangles) == 0:
             raise ValueError("the mesh has no triangles")
+        if rule not in RULES:
+            raise ValueError(f"unknown antipodal rule {rule!r}; choose one of: {', '.join(RULES)}")
+        self.rule = rule
         self.hand = hand
         self.cos_mu = float(np.cos(np.radians(friction_deg)))
         self.contact_band = float(contact_band)
@@ -148,10 +172,12 @@ class MeshChecker:
         grid = np.einsum("kij,nj->kni", poses[:, :3, :3], self._box_grid) + poses[:, None, :3, 3]
         occupied = self.inside(grid.reshape(-1, 3)).reshape(k, -1).any(1)
         free &= ~occupied
-        return MeshCheck(collision_free=free, antipodal=anti, contact_part=part, antipodal_mean=anti_mean)
+        return MeshCheck(collision_free=free, antipodal=anti_mean if self.rule == "mean" else anti, contact_part=part,
+                         antipodal_facet=anti, antipodal_mean=anti_mean, rule=self.rule)
 
     def _antipodal(self, y, normals, labels) -> tuple[bool, int, bool]:
-        # normals (n, 3) in the hand frame; returns (facet rule, contact part, mean-normal rule)
+        # y (n,) along the closing axis, normals (n, 3) in the hand frame; returns (facet rule,
+        # contact part, mean-normal rule)
         normal_y = normals[:, 1]
         # first-touch points: within contact_band of each extreme, at least three of them
         srt = np.sort(y)

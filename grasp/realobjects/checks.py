@@ -5,8 +5,9 @@ part each grasp holds.
   every corner of the fingers and the palm above the table (``z >= 0`` in the scene frame), at
   the grasp and retreated ``retreat`` metres back along the approach (a hand cannot come up
   through the table);
-- antipodal: the mesh checker's friction-cone test on the mesh's first-touch points (and, reported
-  beside it, ``antipodal_mean``: each jaw's mean contact normal in the cone, see grasp.mesh_checks);
+- antipodal: the mesh checker's friction-cone test on the mesh's first-touch points, by its
+  ``rule`` (default ``"mean"``: each jaw's mean contact normal in the cone; both rules are kept,
+  ``antipodal_facet`` / ``antipodal_mean``, ``good_facet`` / ``good_mean``; see grasp.mesh_checks);
 - held part: the part most (more than half) of the mesh surface between the fingers belongs to,
   -1 when no part has the majority or nothing is between the fingers.
 
@@ -39,10 +40,11 @@ class SceneCheck:
 
     mesh_free: np.ndarray
     table_free: np.ndarray
-    antipodal: np.ndarray
+    antipodal: np.ndarray  # bool, by the checker's rule
     held_part: np.ndarray  # int, -1: none
     held_share: np.ndarray  # float, share of the surface between the fingers on held_part
-    antipodal_mean: np.ndarray | None = None  # bool, the mean-normal rule (grasp.mesh_checks)
+    antipodal_facet: np.ndarray  # bool, the facet rule (grasp.mesh_checks)
+    antipodal_mean: np.ndarray  # bool, the mean-normal rule
 
     @property
     def collision_free(self) -> np.ndarray:
@@ -51,6 +53,11 @@ class SceneCheck:
     @property
     def good(self) -> np.ndarray:
         return self.collision_free & self.antipodal
+
+    @property
+    def good_facet(self) -> np.ndarray:
+        """``(K,) bool``: collision-free and antipodal by the facet rule."""
+        return self.collision_free & self.antipodal_facet
 
     @property
     def good_mean(self) -> np.ndarray:
@@ -68,11 +75,11 @@ class SceneChecker:
     """Checks grasps on one real object (built once: dense surface samples and occupancy scenes)."""
 
     def __init__(self, obj, hand: HandGeometry = DEFAULT_HAND, n_surface: int = 150_000, seed: int = 0,
-                 retreat: float = 0.05):
+                 retreat: float = 0.05, rule: str = "mean"):
         from grasp.mesh_checks import MeshChecker
 
         self.obj, self.hand, self.retreat = obj, hand, float(retreat)
-        self.mesh = MeshChecker(obj.mesh, obj.triangle_labels, hand=hand, n_surface=n_surface, seed=seed)
+        self.mesh = MeshChecker(obj.mesh, obj.triangle_labels, hand=hand, n_surface=n_surface, seed=seed, rule=rule)
         self.corners = hand_corners(hand)
 
     def table_free(self, poses: np.ndarray) -> np.ndarray:
@@ -112,9 +119,10 @@ class SceneChecker:
         P = as_poses(poses) if len(np.asarray(poses)) else np.zeros((0, 4, 4))
         if len(P) == 0:
             e = np.zeros(0, bool)
-            return SceneCheck(e, e, e, np.zeros(0, np.int64), np.zeros(0), e)
+            return SceneCheck(e, e, e, np.zeros(0, np.int64), np.zeros(0), e, e)
         local = invert_poses(np.asarray(object_pose, float))[None] @ P
         m = self.mesh.check(local)
         part, share = self.held(local)
         return SceneCheck(mesh_free=m.collision_free, table_free=self.table_free(P), antipodal=m.antipodal,
-                          held_part=part, held_share=share, antipodal_mean=m.antipodal_mean)
+                          held_part=part, held_share=share, antipodal_facet=m.antipodal_facet,
+                          antipodal_mean=m.antipodal_mean)

@@ -6,6 +6,9 @@ from grasp.geometry import is_valid_pose, positions
 from grasp.mesh_checks import MeshChecker
 from grasp.sampler import sample_grasps, select
 
+# the mesh checks below use the facet rule, the stricter of the two (grasp.mesh_checks): the
+# procedural meshes are smooth and their parts thick, so it is the sampler's answer it judges
+
 
 def test_shapes_quality_and_unpacking(mug_grasps):
     poses, quality = mug_grasps
@@ -25,7 +28,7 @@ def test_deterministic_per_seed(mug):
 
 def test_grasps_hold_the_object_and_pass_the_mesh_check(mug, mug_grasps):
     mesh, labels, names, pts, _ = mug
-    result = MeshChecker(mesh, labels, n_surface=60_000).check(mug_grasps.poses)
+    result = MeshChecker(mesh, labels, n_surface=60_000, rule="facet").check(mug_grasps.poses)
     assert result.collision_free.mean() >= 0.95
     assert result.antipodal.mean() >= 0.85
     # grasp centres lie within reach of the object's surface, not far away
@@ -147,7 +150,7 @@ def test_saucepan_grasps_clear_the_rim():
     obj = make_instance("saucepan.n.01", 0)
     pts, _ = sample_cloud(obj.mesh, 4096, seed=0)
     res = sample_grasps(pts, n=600, seed=0)
-    check = MeshChecker(obj.mesh, obj.triangle_labels, n_surface=100_000, seed=0).check(res.poses)
+    check = MeshChecker(obj.mesh, obj.triangle_labels, n_surface=100_000, seed=0, rule="facet").check(res.poses)
     assert check.good.mean() >= 0.95
     assert np.all(np.bincount(check.contact_part[check.contact_part >= 0], minlength=len(obj.part_names)) > 0)
 
@@ -161,7 +164,7 @@ def test_mug_handle_gets_grasps():
     mesh, labels, names = make_object("mug", seed=1)
     pts, _ = sample_cloud(mesh, 4096, seed=1)
     res = sample_grasps(pts, n=600, seed=1)
-    check = MeshChecker(mesh, labels, n_surface=60_000).check(res.poses)
+    check = MeshChecker(mesh, labels, n_surface=60_000, rule="facet").check(res.poses)
     on_handle = check.contact_part == names.index("handle")
     assert on_handle.sum() >= 5
     assert check.good[on_handle].mean() >= 0.9

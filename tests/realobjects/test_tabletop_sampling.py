@@ -353,10 +353,13 @@ def test_skirt_points_hold_only_hands_that_span_the_lip_they_hang_from():
     cup = load("065-h_cups")  # a development object (the real-object issue's set)
     cap = tabletop_capture(cup, seed=0)
     checker = SceneChecker(cup, n_surface=60_000)
-    before = tabletop_candidates(cap.cloud, viewpoint=cap.cameras, seed=0, config=tabletop_config(skirt_span=False))
-    after = tabletop_candidates(cap.cloud, viewpoint=cap.cameras, seed=0, config=tabletop_config(skirt_span=True))
+    # with the first-touch points along the fingers' height kept, as when this was written (leaving
+    # them out, the tabletop default since, refuses many of these hands too: 11 -> 4 bad here)
+    before, after = (tabletop_candidates(cap.cloud, viewpoint=cap.cameras, seed=0,
+                                         config=tabletop_config(skirt_span=span, first_touch_height_cos=1.0))
+                     for span in (False, True))
     bad = [int((~checker.check(c.sampled.poses, cap.object_pose).good).sum()) for c in (before, after)]
-    assert bad[1] * 3 <= bad[0]  # 38 -> 2 on this capture when written
+    assert bad[1] * 3 <= bad[0]  # 36 -> 3 on this capture (38 -> 2 by the facet rule when written)
     res = checker.check(after.poses, cap.object_pose)
     held = {cup.part_names[k] for k in res.held_part[res.good] if k >= 0}
     assert held == {"rim", "body"}
