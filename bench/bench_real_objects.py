@@ -50,6 +50,7 @@ from grasp.realobjects.reachability import part_reachability, same_resting  # no
 from grasp.realobjects.ycb import load  # noqa: E402
 
 TARGETS = {"coverage": 0.95, "good": 0.95, "kept": 25, "sampling_s": 1.0, "infer_s": 1.5}
+RULE = "mean"  # the mesh check's antipodal rule of "good" (grasp.mesh_checks; the facet rule's columns beside)
 
 
 def run_capture(name, obj, checker, pose, args, config, ceiling=None):
@@ -168,7 +169,7 @@ def main() -> None:
           flush=True)
     for name in names:
         obj = load(name)
-        checker = SceneChecker(obj)
+        checker = SceneChecker(obj, rule=RULE)
         ceiling = None if args.no_ceiling else object_ceiling(obj, checker, args)
         obj_rows = [run_capture(name, obj, checker, p, args, config, ceiling) for p in range(args.poses)]
         if ceiling is not None:
@@ -200,7 +201,7 @@ def main() -> None:
     misses += [f"{n}: good {s['good']:.1%}" for n, s in per_object.items() if s["good"] < TARGETS["good"]]
     misses += [f"{n}: {s['kept_min']} kept" for n, s in per_object.items() if s["kept_min"] < TARGETS["kept"]]
     print("objects below a target: " + ("; ".join(misses) or "none"))
-    doc = {"args": vars(args), "rule": checker.mesh.rule, "per_object": per_object, "pooled": pooled, "rows": rows,
+    doc = {"args": vars(args), "rule": RULE, "per_object": per_object, "pooled": pooled, "rows": rows,
            "targets": TARGETS,
            "ceiling": ceilings,
            "load_average": [load_avg, os.getloadavg()[0]]}
