@@ -10,13 +10,13 @@ and moved on the table), the pipeline of `tog infer` up to scoring (grasp.candid
 removal, object choice, 600 candidates on the table-aware sampler with the camera centre, 50
 kept for coverage), then checks against the full mesh and the table (grasp.realobjects.checks,
 independent of the cloud): collision-free and antipodal ("good", the mesh check's default rule:
-each jaw's mean contact normal and the line between the contact patches in the friction cone),
-the part each kept grasp holds (the part of most of the surface between the fingers). Part
-coverage: share of the object's labelled parts with at least one good kept grasp on them. Beside
-both, the same by the facet rule ("good, facet", "cov., facet": half of each jaw's first-touch
-facets in the cone, the benchmark's rule until 20 December 2026, which refuses every grasp across
-an edge thinner than about 1 mm, see grasp.mesh_checks). Sampling time: the pipeline's sampling
-stage (sampler + selection), wall and process CPU seconds; medians per object.
+each jaw's mean contact normal in the friction cone), the part each kept grasp holds (the part
+of most of the surface between the fingers). Part coverage: share of the object's labelled parts
+with at least one good kept grasp on them. Beside both, the same by the facet rule ("good,
+facet", "cov., facet": half of each jaw's first-touch facets in the cone, the benchmark's rule
+until 20 December 2026, which refuses every grasp across an edge thinner than about 1 mm, see
+grasp.mesh_checks). Sampling time: the pipeline's sampling stage (sampler + selection), wall and
+process CPU seconds; medians per object.
 Targets (2 cores): coverage >= 0.95, good >= 95 %, >= 25 kept on every object, sampling <= 1.0 s
 median per capture, `tog infer` <= 1.5 s median (cpu preset, model loading excluded).
 

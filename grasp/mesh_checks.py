@@ -13,9 +13,7 @@ those contacts, both with the friction cone about the closing axis (facing the j
   if that extreme lies under the pad; the band about such an extreme is symmetric about it, so
   its mean normal is the axis. Where the pad's border meets a slope instead, the band's normals
   all lean one way and the mean leaves the cone. On a convex edge the mean of its faces' normals
-  stands for the pad's own normal, which is the contact normal of a rigid pad on an edge (a box
-  turned 10 degrees between the pads passes: its faces are 10 degrees off; the squeeze turns it
-  flush).
+  stands for the pad's own normal, which is the contact normal of a rigid pad on an edge.
 - ``"facet"``: on each jaw at least ``min_cone_fraction`` of the contacts have their own normal
   inside the cone (the rule of the benchmarks until 20 December 2026). The band has a fixed
   depth ``b``; on a smooth rod of radius ``r`` closed on exactly across, it covers the surface up
