@@ -438,3 +438,20 @@ def test_sampler_changes_from_json_are_checked_with_one_line_errors():
         with pytest.raises(ValueError) as err:
             tabletop_config_json(bad)
         assert says in str(err.value) and "\n" not in str(err.value)
+
+
+def test_the_knife_blade_is_held_by_good_kept_candidates(knife, knife_capture, knife_checker):
+    """The blade lying on the table is held by kept candidates the mesh check calls good by its
+    default (mean-normal) rule; the facet rule refuses most of them: the blade's edge is thinner
+    than the 1 mm under which that rule refuses any grasp across it (grasp.mesh_checks)."""
+    from grasp.candidates import tabletop_candidates
+
+    cap = knife_capture
+    c = tabletop_candidates(cap.cloud, viewpoint=cap.cameras, seed=0)
+    res = knife_checker.check(c.sampled.poses, cap.object_pose)
+    blade = knife.part_names.index("blade")
+    on_blade = res.held_part[c.kept] == blade
+    n_blade = int(on_blade.sum())  # 10 kept on the blade here, all good; 1 by the facet rule
+    assert n_blade > 0 and (on_blade & res.good[c.kept]).sum() >= 0.9 * n_blade
+    assert (on_blade & res.good_facet[c.kept]).sum() <= n_blade // 2
+    assert res.good.mean() >= res.good_facet.mean()
