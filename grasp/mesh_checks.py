@@ -52,11 +52,15 @@ class MeshCheck:
     jaws), ``antipodal_facet`` and ``antipodal_mean`` bool (the two rules, see the module)."""
 
     collision_free: np.ndarray
-    antipodal: np.ndarray
     contact_part: np.ndarray
     antipodal_facet: np.ndarray
     antipodal_mean: np.ndarray
     rule: str = "mean"
+
+    @property
+    def antipodal(self) -> np.ndarray:
+        """``(K,) bool``: antipodal by ``rule``."""
+        return self.antipodal_mean if self.rule == "mean" else self.antipodal_facet
 
     @property
     def good(self) -> np.ndarray:
@@ -170,8 +174,8 @@ class MeshChecker:
         grid = np.einsum("kij,nj->kni", poses[:, :3, :3], self._box_grid) + poses[:, None, :3, 3]
         occupied = self.inside(grid.reshape(-1, 3)).reshape(k, -1).any(1)
         free &= ~occupied
-        return MeshCheck(collision_free=free, antipodal=anti_mean if self.rule == "mean" else anti, contact_part=part,
-                         antipodal_facet=anti, antipodal_mean=anti_mean, rule=self.rule)
+        return MeshCheck(collision_free=free, contact_part=part, antipodal_facet=anti, antipodal_mean=anti_mean,
+                         rule=self.rule)
 
     def _antipodal(self, y, normals, labels) -> tuple[bool, int, bool]:
         # y (n,) along the closing axis, normals (n, 3) in the hand frame; returns (facet rule,

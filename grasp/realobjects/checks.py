@@ -40,11 +40,15 @@ class SceneCheck:
 
     mesh_free: np.ndarray
     table_free: np.ndarray
-    antipodal: np.ndarray  # bool, by the checker's rule
     held_part: np.ndarray  # int, -1: none
     held_share: np.ndarray  # float, share of the surface between the fingers on held_part
     antipodal_facet: np.ndarray  # bool, the facet rule (grasp.mesh_checks)
     antipodal_mean: np.ndarray  # bool, the mean-normal rule
+    rule: str = "mean"  # the rule of antipodal and good
+
+    @property
+    def antipodal(self) -> np.ndarray:
+        return self.antipodal_mean if self.rule == "mean" else self.antipodal_facet
 
     @property
     def collision_free(self) -> np.ndarray:
@@ -119,10 +123,9 @@ class SceneChecker:
         P = as_poses(poses) if len(np.asarray(poses)) else np.zeros((0, 4, 4))
         if len(P) == 0:
             e = np.zeros(0, bool)
-            return SceneCheck(e, e, e, np.zeros(0, np.int64), np.zeros(0), e, e)
+            return SceneCheck(e, e, np.zeros(0, np.int64), np.zeros(0), e, e, self.mesh.rule)
         local = invert_poses(np.asarray(object_pose, float))[None] @ P
         m = self.mesh.check(local)
         part, share = self.held(local)
-        return SceneCheck(mesh_free=m.collision_free, table_free=self.table_free(P), antipodal=m.antipodal,
-                          held_part=part, held_share=share, antipodal_facet=m.antipodal_facet,
-                          antipodal_mean=m.antipodal_mean)
+        return SceneCheck(mesh_free=m.collision_free, table_free=self.table_free(P), held_part=part, held_share=share,
+                          antipodal_facet=m.antipodal_facet, antipodal_mean=m.antipodal_mean, rule=m.rule)
