@@ -75,7 +75,7 @@ def judge_capture(name, obj, checker, pose, models: dict, n_kept: int, config=No
     rows = []
     edge = c.sampled.from_edges[c.kept] if c.sampled.from_edges is not None else np.zeros(len(c.kept), bool)
     for run, model in models.items():
-        scores = {t: model.score(c.object_cloud, c.poses, t, cls, seed=pose) for t in tasks}
+        scores = {t: model.score(c.object_cloud, c.poses, t, cls, seed=pose, up=c.up) for t in tasks}
         best = {t: int(np.argmax(s)) for t, s in scores.items()}
         # the edge pass's grasps ranked after the others (where there are others)
         last = {t: int(np.argmax(np.where(edge, -np.inf, s))) if not edge.all() else best[t] for t, s in scores.items()}

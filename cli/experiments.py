@@ -48,6 +48,9 @@ def run_options(f):
                           "neighbours, by those and text similarity, or not (default: the preset's)."),
         click.option("--pose-features/--no-pose-features", default=None,
                      help="Join the geometry probe's pose features to the shape embedding (default: the preset's)."),
+        click.option("--support-features/--no-support-features", default=None,
+                     help="Join the grasp's height on the object and its directions against gravity (clouds z-up) to "
+                          "the shape embedding (default: the preset's)."),
         click.option("--epochs", type=click.IntRange(0), default=None,
                      help=f"Training epochs, the cap when early stopping (default {RunConfig.epochs})."),
         patience_option,
@@ -88,7 +91,7 @@ def _run_config(ctx, **o):
         batch_size=o["batch_size"] or base.batch_size, train_samples=samples, lr=o["lr"], optimizer=o["optimizer"],
         heldout_edges=o["heldout_edges"], stage1_negatives=not o["no_stage1_negatives"], min_score=o["min_score"],
         kg=o["kg_spec"] or kg_spec(ctx), data=o["data_dir"], augment=o["augment"], fusion=o["fusion"], transfer=o["transfer"],
-        pose_features=o["pose_features"], ema=None if o["no_ema"] else (o["ema"] or base.ema),
+        pose_features=o["pose_features"], support_features=o["support_features"], ema=None if o["no_ema"] else (o["ema"] or base.ema),
         patience=None if o["no_early_stopping"] else (o["patience"] or base.patience),
         min_epochs=o["min_epochs"] or base.min_epochs,
     )

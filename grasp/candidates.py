@@ -78,6 +78,15 @@ class Candidates:
     timings: dict = field(default_factory=dict)
     warnings: list = field(default_factory=list)
 
+    @property
+    def up(self) -> np.ndarray:
+        """``(3,)`` the up direction of the capture: the table's unit normal on the objects' side, or
+        the input's +z where no table was found (what :mod:`grasp.model.support` measures against)."""
+        if self.plane is None:
+            return np.array([0.0, 0.0, 1.0])
+        n = np.asarray(self.plane, float)[:3]
+        return n / np.linalg.norm(n)
+
 
 def tabletop_candidates(cloud: np.ndarray, *, n_candidates: int = 600, n_kept: int = 50, seed: int = 0,
                         voxel: float | None = None, remove_table: bool = True, index: int | None = None, bbox=None,

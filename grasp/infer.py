@@ -190,7 +190,9 @@ def infer(cloud, task: str, obj: str, *, run_dir: str | Path | None = None, kg_s
     warnings += found.warnings
 
     t0 = time.perf_counter()
-    scores = model.score(obj_cloud, candidates, task_name, cls, seed=seed)
+    if found.plane is None and model.cfg.support_features:
+        warnings.append("no table plane: the model's support features take the input's +z as up")
+    scores = model.score(obj_cloud, candidates, task_name, cls, seed=seed, up=found.up)
     t["scoring"] = time.perf_counter() - t0
     order = np.argsort(-scores, kind="stable")
     return Inference(

@@ -22,7 +22,7 @@ CHECKPOINT = "checkpoint.pt"  # the file name inside a run folder
 
 def build(cfg: RunConfig, adj, seed: int | None = None):
     """``(model, model config)`` of a run on the graph ``adj``: the preset (with ``cfg.lr``), text
-    (with ``cfg.augment`` / ``fusion`` / ``pose_features`` when set), text
+    (with ``cfg.augment`` / ``fusion`` / ``pose_features`` / ``support_features`` when set), text
     embeddings for the models that take them, weights initialised from ``seed`` (default ``cfg.seed``)."""
     from grasp.model import build_model, preset, text_embeddings
     from grasp.model.registry import get
@@ -37,6 +37,8 @@ def build(cfg: RunConfig, adj, seed: int | None = None):
         mcfg = mcfg.with_(fusion=cfg.fusion)
     if cfg.pose_features is not None:
         mcfg = mcfg.with_(pose_features=cfg.pose_features)
+    if cfg.support_features is not None:
+        mcfg = mcfg.with_(support_features=cfg.support_features)
     if cfg.transfer is not None:
         mcfg = mcfg.with_(transfer=cfg.transfer)
     emb = text_embeddings(adj) if get(cfg.model).text_embeddings else None

@@ -17,7 +17,7 @@ STUDY_VARIANTS = ("tasks+wordnet", "tasks", "wordnet")  # graph variants of GCNG
 STUDY_SPLITS = ("instance", "task")  # held-out settings
 STUDY_ABLATION_SPLITS = ("task",)  # held-out settings on which GCNGrasp runs every variant (Table 3)
 # fields added after runs were recorded, with the value a record without them was trained with
-_BEFORE = {"ema": None, "min_epochs": 1}
+_BEFORE = {"ema": None, "min_epochs": 1, "support_features": False}
 _AFTER = {"split_seed": 0, "transfer": None}  # later fields, left out of to_json at these values
 _TYPES = {"str": (str,), "int": (int,), "float": (int, float), "bool": (bool,), "None": (type(None),)}
 
@@ -54,6 +54,7 @@ class RunConfig:
     fusion: str | None = None  # how task and class reach the score, grasp.model.config.FUSIONS (None: the preset's)
     transfer: str | None = None  # GCNGrasp: how unseen tasks / classes borrow, grasp.model.config.TRANSFERS (None: the preset's)
     pose_features: bool | None = None  # join the probe's pose features to the shape embedding (None: the preset's)
+    support_features: bool | None = None  # join the grasp's features against gravity (grasp.model.support; None: the preset's)
     val_grasps: int | None = 400  # early stopping is judged on at most this many validation grasps (None: all)
     patience: int | None = 5  # early stopping: validation AUC (mean of within-task and same-grasp) after every
     #   epoch; stop after this many epochs without improvement and keep the best epoch's model (None: no

@@ -94,13 +94,14 @@ class Inputs:
                 self._crops[(obj, i)] = c.unsqueeze(0)
         return self._crops[(obj, gid)]
 
-    def pose_features(self, obj: str, gid: int) -> torch.Tensor:
-        """``(1, F) float32``: the probe's numeric features of a grasp (models with ``pose_features``)."""
+    def grasp_features(self, obj: str, gid: int) -> torch.Tensor:
+        """``(1, F) float32``: the per-grasp features of a grasp (models with ``pose_features`` or
+        ``support_features``: :func:`grasp.model.base.grasp_features`; the dataset's clouds are z-up)."""
         if (obj, gid) not in self._pose:
-            from grasp.model.probe import object_features
+            from grasp.model.base import grasp_features
 
             ids = self.data.grasp_ids[obj]
-            f = torch.from_numpy(object_features(self.data.cloud(obj), np.stack([self.grasp(obj, i) for i in ids])))
+            f = grasp_features(self.model.cfg, self.data.cloud(obj), np.stack([self.grasp(obj, i) for i in ids]))
             for i, row in zip(ids, f):
                 self._pose[(obj, i)] = row.unsqueeze(0)
         return self._pose[(obj, gid)]
@@ -135,17 +136,17 @@ class Inputs:
 
     def _encode(self, items: list[GraspItem], seeds: list[int], augment: bool) -> list[torch.Tensor]:
         """One ``(1, n, C)`` input per item (the model's encoding and augmentation); with
-        ``pose_features`` the probe's features ride along as extra channels of every point row
-        (see :meth:`grasp.model.base.GraspModel.shape`)."""
+        ``pose_features`` / ``support_features`` those ride along as extra channels of every point
+        row (see :meth:`grasp.model.base.GraspModel.shape`)."""
+        from grasp.model.base import append_features, extra_features
         from grasp.model.inputs import AUGMENTATIONS
 
         if not self.model.reads_points:  # scores ignore the shape (Random): skip the encoding
             return [torch.zeros(1, 1, 4) for _ in items]
         pts = self._encode_batch(items, seeds, AUGMENTATIONS[self.model.cfg.augment] if augment else None) \
             if items else []
-        if self.model.cfg.pose_features:  # after the augmentation: pose features are not points
-            pts = [torch.cat([p, self.pose_features(it.obj, it.grasp_id)[:, None, :].expand(-1, p.shape[1], -1)], dim=-1)
-                   for p, it in zip(pts, items)]  # (1, n, C + F)
+        if extra_features(self.model.cfg):  # after the augmentation: per-grasp features are not points
+            pts = [append_features(p, self.grasp_features(it.obj, it.grasp_id)) for p, it in zip(pts, items)]  # (1, n, C + F)
         return pts
 
     def _encode_batch(self, items: list[GraspItem], seeds: list[int], aug) -> list[torch.Tensor]:

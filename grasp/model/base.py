@@ -26,6 +26,7 @@ from .config import GCNGraspConfig
 from .errors import GraphMismatchError, InputError, UnknownNodeError
 from .inputs import encode_for
 from .probe import POSE_FEATURES
+from .support import SUPPORT_FEATURES, UP
 
 
 def with_pose_features(points: torch.Tensor, cloud, grasps) -> torch.Tensor:
@@ -34,12 +35,53 @@ def with_pose_features(points: torch.Tensor, cloud, grasps) -> torch.Tensor:
     Shapes:
         points: (M, N, C), cloud: (N', 3+), grasps: (M, 4, 4) or (4, 4) -> (M, N, C + 14)
     """
+    return append_features(points, grasp_features(GCNGraspConfig(pose_features=True), cloud, grasps))
+
+
+def append_features(points: torch.Tensor, f: torch.Tensor) -> torch.Tensor:
+    """Per-grasp features ``f`` appended to every point row of its grasp's input.
+
+    Shapes:
+        points: (M, N, C), f: (M, F) -> (M, N, C + F)
+    """
+    return torch.cat([points, f.to(points.dtype)[:, None, :].expand(-1, points.shape[1], -1)], dim=-1)
+
+
+def model_inputs(cfg: GCNGraspConfig, cloud, grasps, seed: int | torch.Generator | None = 0, up=UP) -> torch.Tensor:
+    """What a model of ``cfg`` reads for M grasps of one object: the encoder's points
+    (:func:`grasp.model.inputs.encode_for`) with the per-grasp features it asks for appended.
+
+    Shapes:
+        cloud: (N, 3+), grasps: (M, 4, 4) or (4, 4) -> (M, N_in, 3 + in_features + extra_features(cfg))
+    """
+    pts = encode_for(cfg.encoder, cloud, grasps, seed)
+    f = grasp_features(cfg, cloud, grasps, up)  # (M, F) or None
+    return pts if f is None else append_features(pts, f)
+
+
+def extra_features(cfg: GCNGraspConfig) -> int:
+    """How many per-grasp numbers ride after the encoder's channels: the probe's pose features
+    (``cfg.pose_features``), then the support features (``cfg.support_features``)."""
+    return (POSE_FEATURES if cfg.pose_features else 0) + (len(SUPPORT_FEATURES) if cfg.support_features else 0)
+
+
+def grasp_features(cfg: GCNGraspConfig, cloud, grasps, up=UP) -> torch.Tensor | None:
+    """The per-grasp features ``cfg`` asks for (:func:`extra_features`), or None when it asks for none;
+    ``up``: the support's up direction in the cloud's frame (:mod:`grasp.model.support`).
+
+    Shapes:
+        cloud: (N, 3+), grasps: (M, 4, 4) or (4, 4) -> (M, F) float32
+    """
+    if not extra_features(cfg):
+        return None
     from .probe import object_features
+    from .support import support_features
 
     g = np.asarray(grasps.cpu() if isinstance(grasps, torch.Tensor) else grasps, dtype=float).reshape(-1, 4, 4)
     c = cloud.cpu().numpy() if isinstance(cloud, torch.Tensor) else np.asarray(cloud)
-    f = torch.from_numpy(object_features(c, g)).to(points.dtype)  # (M, 14)
-    return torch.cat([points, f[:, None, :].expand(-1, points.shape[1], -1)], dim=-1)
+    parts = ([object_features(c, g)] if cfg.pose_features else []) + \
+        ([support_features(c, g, up)] if cfg.support_features else [])
+    return torch.from_numpy(np.concatenate(parts, axis=1))  # (M, F)
 
 _KINDS = {"task": "task", "class": "object class"}
 
@@ -146,19 +188,22 @@ class GraspModel(nn.Module):
 
     @property
     def in_channels(self) -> int:
-        """Channels of an input point: xyz, the encoder's features, then the pose features if any."""
-        return 3 + self.cfg.encoder.in_features + (POSE_FEATURES if self.cfg.pose_features else 0)
+        """Channels of an input point: xyz, the encoder's features, then the per-grasp features if any
+        (:func:`extra_features`)."""
+        return 3 + self.cfg.encoder.in_features + extra_features(self.cfg)
 
     def _pose_mlp(self, out_dim: int) -> None:
-        """With ``cfg.pose_features``: the MLP that adds the pose features to the shape embedding."""
-        if self.cfg.pose_features:
-            self.pose_mlp = nn.Sequential(nn.BatchNorm1d(POSE_FEATURES, momentum=self.cfg.encoder.bn_momentum),
-                                          nn.Linear(POSE_FEATURES, 128), nn.ReLU(inplace=True), nn.Linear(128, out_dim))
+        """With ``cfg.pose_features`` or ``cfg.support_features``: the MLP that adds the per-grasp
+        features to the shape embedding."""
+        f = extra_features(self.cfg)
+        if f:
+            self.pose_mlp = nn.Sequential(nn.BatchNorm1d(f, momentum=self.cfg.encoder.bn_momentum),
+                                          nn.Linear(f, 128), nn.ReLU(inplace=True), nn.Linear(128, out_dim))
 
     def shape(self, points: torch.Tensor) -> torch.Tensor:
         """The shape embedding of encoded inputs: ``(B, N, in_channels) -> (B, D)``; with
-        ``pose_features`` their MLP image is added (they are the same on every point row)."""
-        if not self.cfg.pose_features:
+        per-grasp features their MLP image is added (they are the same on every point row)."""
+        if not extra_features(self.cfg):
             return self.encoder(points)
         c = 3 + self.cfg.encoder.in_features
         return self.encoder(points[..., :c]) + self.pose_mlp(points[:, 0, c:])
@@ -222,7 +267,7 @@ class GraspModel(nn.Module):
         return torch.device("cpu")
 
     def score(self, cloud, grasps, task: str, object_class: str, *, batch_size: int = 25,
-              seed: int | torch.Generator | None = 0) -> np.ndarray:
+              seed: int | torch.Generator | None = 0, up=UP) -> np.ndarray:
         """P(grasp suits task) for M candidate grasps of one object.
 
         Args:
@@ -231,14 +276,14 @@ class GraspModel(nn.Module):
             task: task node name or label (``pour``); object_class: class node name or label.
             batch_size: grasps per forward pass (inference memory ~25 MB per grasp at the paper size).
             seed: seed of the cloud resampling (shared by all M grasps).
+            up: (3,) the up direction in the cloud's frame (the normal of the table it stands on),
+                read by models with ``support_features`` (:mod:`grasp.model.support`); default +z.
         Returns:
             (M,) float32 array in [0, 1].
         """
         dev = self.device
         t, c = (x.to(dev) for x in self.node_indices(task, object_class))
-        enc_points = encode_for(self.cfg.encoder, cloud, grasps, seed)
-        if self.cfg.pose_features:
-            enc_points = with_pose_features(enc_points, cloud, grasps)
+        enc_points = model_inputs(self.cfg, cloud, grasps, seed, up)
         was_training = self.training
         self.eval()
         try:

@@ -68,6 +68,9 @@ class GCNGraspConfig:
     pose_features: bool = False  # join the geometry probe's 14 pose features (grasp.model.probe.object_features),
     #   through a small MLP, to the shape embedding before the task and class are fused (they ride as extra
     #   input channels after the encoder's: points (B, N, 3 + in_features + 14))
+    support_features: bool = False  # join the grasp's 4 features against gravity (grasp.model.support: height on
+    #   the object, approach and closing directions against up, the object's height) the same way, after the
+    #   pose features if both are on; up is +z in the training data, the table's normal in `tog infer`
     node_embed: int = 0  # fusion film: width of a learned embedding per graph node (zero at start) joined to the
     #   GCN output and text embedding of the task and class (SGN's free task embeddings); 0 = none
     transfer: str = "none"  # "graph": task / class nodes unseen in training borrow the node outputs of the seen
@@ -107,11 +110,13 @@ class GCNGraspConfig:
         classes unseen in training borrow the node outputs of the seen ones whose graph neighbours
         they share and whose text is close (``transfer="graph+text"``, since 20 December 2026: held-out
         task same-grasp AUC over three fold assignments 0.634 against 0.599 with the graph alone,
-        fold means; held-out instance 0.785 / 0.790 against 0.793 / 0.788)."""
+        fold means; held-out instance 0.785 / 0.790 against 0.793 / 0.788); the grasp's height on the object
+        and its directions against gravity join the shape embedding (``support_features``, since 21 December
+        2026: held-out instance 0.803 / 0.792 against 0.777 / 0.781, means of three training seeds)."""
         enc = EncoderConfig(num_points=256, kind="pointnet", frame="gripper", local_points=128, in_features=2,
                             mlp=(64, 128, 256), fc=(256,), context="principal")
         return GCNGraspConfig(encoder=enc, gcn_hidden=128, gcn_layers=2, fusion="film", augment="mild", lr=1e-3,
-                              node_embed=64, transfer="graph+text")
+                              node_embed=64, transfer="graph+text", support_features=True)
 
     @staticmethod
     def tiny() -> "GCNGraspConfig":

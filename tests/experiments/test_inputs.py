@@ -10,6 +10,7 @@ from grasp.data import splits, taskgrasp
 from grasp.experiments.config import RunConfig
 from grasp.experiments.samples import Inputs, group_items
 from grasp.experiments.train import build, build_graph
+from grasp.model.base import append_features, grasp_features
 from grasp.model.inputs import AUGMENTATIONS, augment_for, encode_for
 from tests.data.conftest import write_miniature
 
@@ -40,7 +41,9 @@ def test_a_batch_holds_each_items_own_encoding(setup, augment):
                        crop=inputs.crop(it.obj, it.grasp_id), frame=inputs.frame(it.obj))  # as a trainer shares them
         if augment:
             p = augment_for(enc, p, AUGMENTATIONS[model.cfg.augment], sd + 1)
-        assert torch.equal(pts[i:i + 1], p)
+        f = grasp_features(model.cfg, data.cloud(it.obj), data.grasp(it.obj, it.grasp_id))  # what score() appends
+        assert torch.equal(pts[i:i + 1], p if f is None else append_features(p, f))
+    assert pts.shape[-1] == model.in_channels  # fast: with the support features (grasp.model.support)
 
 
 def test_unaugmented_inputs_are_encoded_once_and_reused_unchanged(setup):
@@ -53,3 +56,4 @@ def test_unaugmented_inputs_are_encoded_once_and_reused_unchanged(setup):
     assert len(inputs._unaugmented) == 12
     other_seed = inputs.batch(items[:2], [6, 6], False)[0]
     assert not torch.equal(other_seed, first[:2])  # the seed is part of the key
+

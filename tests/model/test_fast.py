@@ -6,6 +6,7 @@ import pytest
 import torch
 
 from grasp.model import build_model, preset
+from grasp.model.base import model_inputs
 from grasp.model.inputs import AUGMENTATIONS, augment_for, encode_for, gripper_crop
 from grasp.model.pointnet import PointNetEncoder
 
@@ -48,7 +49,7 @@ def test_fast_models_forward_and_backward(kind, adj, emb, cloud, grasps):
     torch.manual_seed(0)
     model = build_model(kind, CFG, adj, emb)
     assert isinstance(model.encoder, PointNetEncoder)
-    pts = encode_for(CFG.encoder, cloud, grasps, seed=0)
+    pts = model_inputs(CFG, cloud, grasps, seed=0)  # the encoder's points and the support features
     t, c = model.node_indices("pour", "mug.n.04")
     logits = model(pts, t.expand(5), c.expand(5))
     assert logits.shape == (5,) and torch.isfinite(logits).all()
@@ -68,7 +69,7 @@ def test_pose_features_join_the_shape_embedding(adj, emb, cloud, grasps):
     from grasp.model.base import with_pose_features
     from grasp.model.probe import POSE_FEATURES
 
-    cfg = CFG.with_(pose_features=True)
+    cfg = CFG.with_(pose_features=True, support_features=False)
     torch.manual_seed(0)
     model = build_model("gcngrasp", cfg, adj, emb)
     pts = with_pose_features(encode_for(cfg.encoder, cloud, grasps, seed=0), cloud, grasps)

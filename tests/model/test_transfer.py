@@ -8,7 +8,7 @@ import torch
 from grasp.model import build_model, preset
 from grasp.model.errors import ConfigError
 from grasp.model.gcn import adjacency_matrix
-from grasp.model.inputs import encode_for
+from grasp.model.base import model_inputs
 from grasp.model.transfer import neighbourhood_similarity, transfer_matrix
 
 CFG = preset("fast").with_(transfer="graph", transfer_tau=1e-3)
@@ -65,7 +65,7 @@ def _inputs():
     g = np.tile(np.eye(4), (4, 1, 1))
     g[:, :3, 3] = rng.normal(size=(4, 3)) * [0.08, 0.01, 0.01]
     grasps = torch.as_tensor(g, dtype=torch.float32)
-    return cloud, grasps, encode_for(CFG.encoder, cloud, grasps, seed=0)
+    return cloud, grasps, model_inputs(CFG, cloud, grasps, seed=0)
 
 
 def test_an_unseen_task_is_judged_as_its_graph_twin(adj, emb):
