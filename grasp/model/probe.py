@@ -13,18 +13,24 @@ abs(closing)                3      absolute closing direction (pose y axis; the 
 extents                     3      the cloud's extent (max - min) along the three axes
 near share                  1      share of the cloud's points within 3 cm of the grasp centre
 held share                  1      share of the cloud's points inside the closing region
+support                     4      the grasp against gravity (:mod:`grasp.model.support`: height on the
+                                   object, approach . up, abs(closing . up), the object's height; z-up)
 class, task                 2      categorical (unseen categories count as missing)
 ==========================  =====  ==================================================================
 
 The classifier is scikit-learn's ``HistGradientBoostingClassifier`` (seeded). Features use the
-cloud and the pose only, so the probe works on the released TaskGrasp format as well.
+cloud and the pose only, so the probe works on the released TaskGrasp format as well. The support
+features (since 21 December 2026) give it what the `fast` deep models read about gravity, so that
+the floor they must clear knows as much: held-out instance 0.823 / 0.766 with them, 0.794 / 0.757
+without (fold means).
 """
 from __future__ import annotations
 
 import numpy as np
 
-FEATURES = ("cx", "cy", "cz", "ax", "ay", "az", "kx", "ky", "kz", "ex", "ey", "ez", "near", "held", "class", "task")
-POSE_FEATURES = len(FEATURES) - 2  # the numeric ones (of object_features), without class and task
+FEATURES = ("cx", "cy", "cz", "ax", "ay", "az", "kx", "ky", "kz", "ex", "ey", "ez", "near", "held",
+            "height", "approach_up", "closing_up", "object_height", "class", "task")
+POSE_FEATURES = 14  # the numeric ones of object_features (the first 14 of FEATURES), which models can join too
 NEAR_RADIUS = 0.03  # metres
 FEATURE_POINTS = 4096  # cloud points the shares are computed on
 
@@ -97,12 +103,15 @@ class GeometryProbe:
     def _grasp_features(self, obj: str) -> dict[int, np.ndarray]:
         if obj not in self._feats:
             ids = self.data.grasp_ids[obj]
-            f = object_features(self.data.cloud(obj), self.data.grasps(obj))
+            from grasp.model.support import support_features
+
+            cloud, poses = self.data.cloud(obj), self.data.grasps(obj)
+            f = np.concatenate([object_features(cloud, poses), support_features(cloud, poses)], axis=1)  # (G, 18)
             self._feats[obj] = dict(zip(ids, f))
         return self._feats[obj]
 
     def matrix(self, samples) -> np.ndarray:
-        """``(S, 16) float32``: numeric features, then class and task codes (NaN = unknown)."""
+        """``(S, 20) float32``: numeric features, then class and task codes (NaN = unknown)."""
         rows = np.empty((len(samples), len(FEATURES)), dtype=np.float32)
         for i, s in enumerate(samples):
             rows[i, :-2] = self._grasp_features(s.obj)[s.grasp_id]
