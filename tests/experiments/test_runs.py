@@ -159,6 +159,20 @@ def test_a_record_written_before_the_moving_average_was_trained_without_it():
     assert RunConfig().ema == 0.98 and RunConfig().min_epochs == 5
 
 
+def test_a_record_written_before_the_support_features_builds_the_model_it_trained():
+    from grasp.experiments.checkpoint import build
+    from kg.adjacency import adjacency
+    import kg
+
+    doc = RunConfig().to_json()
+    assert doc["support_features"] is None  # written: None means the preset's (on in fast)
+    del doc["support_features"]
+    old = RunConfig.from_json(doc)
+    assert old.support_features is False and RunConfig.from_json(RunConfig().to_json()).support_features is None
+    adj = adjacency(kg.open(None).view("tasks+wordnet", 0.0), "tasks+wordnet", 0.0)
+    assert not build(old, adj)[1].support_features and build(RunConfig(), adj)[1].support_features
+
+
 @pytest.mark.parametrize("flags, ema", [((), 0.98), (("--ema", "0.9"), 0.9), (("--no-ema",), None)])
 def test_train_options_set_the_moving_average(mini, tmp_path, flags, ema):
     out = tmp_path / "r"

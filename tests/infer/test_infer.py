@@ -150,3 +150,27 @@ def test_loading_and_scoring_leave_autograd_on_and_training_unimported(trained):
     r = subprocess.run([sys.executable, "-c", code, str(trained)], cwd=ROOT, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr[-2000:]
     assert r.stdout.split() == ["True", "False", "(1,)", "False"], r.stdout
+
+
+def test_support_features_are_measured_against_the_table_not_the_inputs_z(tmp_path):
+    """A capture in a camera frame (the table's normal along -y there): infer scores with the table's normal as up."""
+    from grasp.data import procedural
+    from grasp.experiments.config import RunConfig
+    from grasp.experiments.train import run
+    from grasp.infer import infer, load_model
+
+    data = procedural.make(tmp_path / "ds", preset="tiny", progress=False)
+    out = tmp_path / "run"
+    run(RunConfig(model="gcngrasp", preset="tiny", split="instance", epochs=1, batch_size=8, train_samples=32,
+                  data=str(data), support_features=True), out, progress=False)
+    path, _ = scene(tmp_path / "scene.npy")
+    pts = np.load(path)
+    turn = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]]).T  # up (+z) -> -y
+    pts[:, :3] = pts[:, :3] @ turn.T
+    res = infer(pts, "pour", "mug", run_dir=out, n_candidates=120, n_scored=20, progress=False)
+    model = load_model(out)[0]
+    assert model.cfg.support_features and not res.warnings
+    up = model.score(res.object_cloud, res.poses, res.task, res.object_class, up=turn @ [0, 0, 1])
+    z_up = model.score(res.object_cloud, res.poses, res.task, res.object_class)  # the input's +z: wrong here
+    err_table, err_z = np.abs(res.scores - up).max(), np.abs(res.scores - z_up).max()
+    assert err_table * 100 < err_z  # (a model of one tiny epoch reads them faintly: 1e-4 apart, 6e-8 from the table's)
