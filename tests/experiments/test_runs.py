@@ -180,3 +180,12 @@ def test_train_options_set_the_moving_average(mini, tmp_path, flags, ema):
                               "-o", str(out), *flags], cwd=ROOT, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert RunConfig.read(out).ema == ema
+
+
+@pytest.mark.parametrize("flags, support", [((), None), (("--support-features",), True), (("--no-support-features",), False)])
+def test_train_options_set_the_support_features(mini, tmp_path, flags, support):
+    out = tmp_path / "r"
+    r = subprocess.run(TOG + ["train", "--model", "random", "--split", "instance", "--data", str(mini), "--quiet",
+                              "-o", str(out), *flags], cwd=ROOT, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert RunConfig.read(out).support_features is support  # None: the preset's (fast: on)
