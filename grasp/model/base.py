@@ -29,15 +29,6 @@ from .probe import POSE_FEATURES
 from .support import SUPPORT_FEATURES, UP
 
 
-def with_pose_features(points: torch.Tensor, cloud, grasps) -> torch.Tensor:
-    """``points`` with the probe's pose features of each grasp appended to every point row.
-
-    Shapes:
-        points: (M, N, C), cloud: (N', 3+), grasps: (M, 4, 4) or (4, 4) -> (M, N, C + 14)
-    """
-    return append_features(points, grasp_features(GCNGraspConfig(pose_features=True), cloud, grasps))
-
-
 def append_features(points: torch.Tensor, f: torch.Tensor) -> torch.Tensor:
     """Per-grasp features ``f`` appended to every point row of its grasp's input.
 

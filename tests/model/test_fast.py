@@ -66,13 +66,12 @@ def test_fast_models_forward_and_backward(kind, adj, emb, cloud, grasps):
 
 
 def test_pose_features_join_the_shape_embedding(adj, emb, cloud, grasps):
-    from grasp.model.base import with_pose_features
     from grasp.model.probe import POSE_FEATURES
 
     cfg = CFG.with_(pose_features=True, support_features=False)
     torch.manual_seed(0)
     model = build_model("gcngrasp", cfg, adj, emb)
-    pts = with_pose_features(encode_for(cfg.encoder, cloud, grasps, seed=0), cloud, grasps)
+    pts = model_inputs(cfg, cloud, grasps, seed=0)  # the encoder's points, then the probe's pose features
     assert pts.shape[-1] == 3 + cfg.encoder.in_features + POSE_FEATURES == model.in_channels
     t, c = model.node_indices("pour", "mug.n.04")
     logits = model(pts, t.expand(5), c.expand(5))
