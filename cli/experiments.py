@@ -6,7 +6,7 @@ import click
 from cli.common import emit_json, handle_errors
 from cli.options import (augment_option, data_option, fusion_option, json_option, kg_spec, min_score_option,
                          model_preset_option, patience_option, quiet_option, seed_option, variant_option)
-from grasp.experiments.config import SPLITS, STUDY_ABLATION_SPLITS, STUDY_SPLITS, STUDY_VARIANTS, RunConfig
+from grasp.experiments.config import SPLITS, STUDY_ABLATION_SPLITS, STUDY_SPLITS, STUDY_VARIANTS, VAL_WEIGHTS, RunConfig
 from grasp.model.config import TRANSFERS
 from grasp.model.registry import MODELS, default_study
 
@@ -56,6 +56,9 @@ def run_options(f):
         patience_option,
         click.option("--min-epochs", type=click.IntRange(1), default=None,
                      help=f"Early stopping never stops before this many epochs (default {RunConfig.min_epochs})."),
+        click.option("--val-weights", type=click.Choice(VAL_WEIGHTS), default=None,
+                     help="How early stopping weighs the validation's within-task and same-grasp AUCs: by the objects "
+                          f"behind each, or evenly (default {RunConfig.val_weights})."),
         click.option("--no-early-stopping", is_flag=True, help="Train every epoch and keep the last (no validation)."),
         click.option("--batch-size", type=click.IntRange(1), default=None, help="Global batch size (default 32)."),
         click.option("--train-samples", type=click.IntRange(1), default=None,
@@ -93,7 +96,7 @@ def _run_config(ctx, **o):
         kg=o["kg_spec"] or kg_spec(ctx), data=o["data_dir"], augment=o["augment"], fusion=o["fusion"], transfer=o["transfer"],
         pose_features=o["pose_features"], support_features=o["support_features"], ema=None if o["no_ema"] else (o["ema"] or base.ema),
         patience=None if o["no_early_stopping"] else (o["patience"] or base.patience),
-        min_epochs=o["min_epochs"] or base.min_epochs,
+        min_epochs=o["min_epochs"] or base.min_epochs, val_weights=o["val_weights"] or base.val_weights,
     )
 
 

@@ -12,12 +12,13 @@ from grasp.model.registry import MODELS
 CONFIG = "config.json"  # the file name inside a run folder
 SPLITS = ("instance", "class", "task", "grasp")  # held-out settings (grasp: every object and task trained on)
 HELDOUT_EDGES = ("all", "train")
+VAL_WEIGHTS = ("objects", "even")  # RunConfig.val_weights
 # the default study (grasp.experiments.study.StudyConfig; here so that the CLI reads them without numpy)
 STUDY_VARIANTS = ("tasks+wordnet", "tasks", "wordnet")  # graph variants of GCNGrasp (the first: every model's)
 STUDY_SPLITS = ("instance", "task")  # held-out settings
 STUDY_ABLATION_SPLITS = ("task",)  # held-out settings on which GCNGrasp runs every variant (Table 3)
 # fields added after runs were recorded, with the value a record without them was trained with
-_BEFORE = {"ema": None, "min_epochs": 1, "support_features": False}
+_BEFORE = {"ema": None, "min_epochs": 1, "support_features": False, "val_weights": "even"}
 _AFTER = {"split_seed": 0, "transfer": None}  # later fields, left out of to_json at these values
 _TYPES = {"str": (str,), "int": (int,), "float": (int, float), "bool": (bool,), "None": (type(None),)}
 
@@ -63,6 +64,10 @@ class RunConfig:
     #   the same run with 5 went on to its 20th: 0.739 / 0.801)
     min_epochs: int = 5  # early stopping never stops before this many epochs (the moving average of the weights
     #   lags the first epochs' progress: with 1, runs stopped after 3 epochs, the first kept)
+    val_weights: str = "objects"  # how early stopping's score weighs its two validation AUCs: "objects" (each by
+    #   the number of objects that have groups of its kind, the unit the bootstrap resamples; on held-out task a
+    #   fold's 5-6 validation tasks give same-grasp groups on 5-24 objects against within-task groups on 40-57)
+    #   | "even" (their plain mean, as before 21 December 2026)
 
     def validate(self) -> "RunConfig":
         """``self`` if every field is usable, else :class:`RunError` naming the first that is not."""
@@ -103,6 +108,8 @@ class RunConfig:
             raise RunError(f"val_grasps must be >= 1, got {self.val_grasps}")
         if self.min_epochs < 1:
             raise RunError(f"min_epochs must be >= 1, got {self.min_epochs}")
+        if self.val_weights not in VAL_WEIGHTS:
+            raise RunError(f"val_weights must be one of {', '.join(VAL_WEIGHTS)}, not {self.val_weights!r}")
         if self.patience is not None and self.patience < 1:
             raise RunError(f"patience must be >= 1, got {self.patience}")
         if self.lr is not None and not self.lr > 0:

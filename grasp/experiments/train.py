@@ -230,11 +230,20 @@ def validation_samples(data: TaskGraspData, fold: dict, limit: int | None = None
 
 
 def _val_point(cfg: RunConfig, model, inputs: Inputs, val: list[Sample]) -> dict:
-    """Validation AUCs of the model as it is; ``score`` = their mean (what early stopping follows)."""
+    """Validation AUCs of the model as it is and ``score``, what early stopping follows: their mean,
+    weighted by the objects behind each (``cfg.val_weights="objects"``) or not (``"even"``)."""
     d = discrimination(evaluate(cfg, model, inputs, val, progress=False), n_boot=0)
-    w, g = d["within_task"]["auc"], d["same_grasp"]["auc"]
-    vals = [v for v in (w, g) if v == v]  # a fold may lack same-grasp groups
-    return {"within_task": w, "same_grasp": g, "score": sum(vals) / len(vals) if vals else float("nan")}
+    return {"within_task": d["within_task"]["auc"], "same_grasp": d["same_grasp"]["auc"],
+            "objects": [d["within_task"]["objects"], d["same_grasp"]["objects"]], "score": val_score(d, cfg.val_weights)}
+
+
+def val_score(d: dict, weights: str = "objects") -> float:
+    """One number from :func:`discrimination`'s two AUCs (NaN ones, a metric without groups, are
+    left out): weighted by the number of objects with groups of each kind, or evenly."""
+    parts = [(d[m]["auc"], d[m]["objects"] if weights == "objects" else 1) for m in ("within_task", "same_grasp")]
+    parts = [(a, w) for a, w in parts if a == a and w > 0]
+    total = sum(w for _, w in parts)
+    return sum(a * w for a, w in parts) / total if total else float("nan")
 
 
 def _best_epoch(curve: list[dict]) -> int | None:

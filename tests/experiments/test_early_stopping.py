@@ -64,11 +64,42 @@ def test_early_stopping_waits_for_min_epochs(mini, tmp_path):
     assert eager["epochs"] == first_stop
 
 
+def test_the_validation_score_weighs_each_auc_by_its_objects():
+    from grasp.experiments.train import val_score
+
+    d = {"within_task": {"auc": 0.8, "objects": 30}, "same_grasp": {"auc": 0.2, "objects": 10}}
+    assert val_score(d, "objects") == pytest.approx((0.8 * 30 + 0.2 * 10) / 40)
+    assert val_score(d, "even") == pytest.approx(0.5)
+    lacking = {"within_task": {"auc": 0.7, "objects": 12}, "same_grasp": {"auc": float("nan"), "objects": 0}}
+    assert val_score(lacking, "objects") == val_score(lacking, "even") == pytest.approx(0.7)  # a fold without same-grasp groups
+    none = {m: {"auc": float("nan"), "objects": 0} for m in ("within_task", "same_grasp")}
+    assert val_score(none) != val_score(none)  # NaN
+
+
+def test_the_curve_follows_the_weighted_score(mini, tmp_path):
+    from grasp.experiments.train import val_score
+
+    for w in ("objects", "even"):
+        doc = run(cfg(mini, val_weights=w, epochs=2, patience=5), tmp_path / w, progress=False)
+        for p in doc["train"]["curve"]:
+            assert p["score"] == pytest.approx(val_score({"within_task": {"auc": p["within_task"], "objects": p["objects"][0]},
+                                                           "same_grasp": {"auc": p["same_grasp"], "objects": p["objects"][1]}}, w))
+
+
+def test_a_record_written_before_the_weighted_score_was_stopped_on_the_plain_mean():
+    doc = RunConfig().to_json()
+    assert doc["val_weights"] == "objects"
+    del doc["val_weights"]
+    assert RunConfig.from_json(doc).val_weights == "even"
+
+
 def test_patience_is_validated():
     with pytest.raises(RunError, match="patience must be >= 1"):
         RunConfig(patience=0).validate()
     with pytest.raises(RunError, match="min_epochs must be >= 1"):
         RunConfig(min_epochs=0).validate()
+    with pytest.raises(RunError, match="val_weights must be one of objects, even"):
+        RunConfig(val_weights="groups").validate()
     with pytest.raises(RunError, match="augmentation must be one of paper, mild, none"):
         RunConfig(augment="heavy").validate()
 

@@ -189,3 +189,12 @@ def test_train_options_set_the_support_features(mini, tmp_path, flags, support):
                               "-o", str(out), *flags], cwd=ROOT, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert RunConfig.read(out).support_features is support  # None: the preset's (fast: on)
+
+
+@pytest.mark.parametrize("flags, weights", [((), "objects"), (("--val-weights", "even"), "even")])
+def test_train_options_set_the_validation_weights(mini, tmp_path, flags, weights):
+    out = tmp_path / "r"
+    r = subprocess.run(TOG + ["train", "--model", "random", "--split", "instance", "--data", str(mini), "--quiet",
+                              "-o", str(out), *flags], cwd=ROOT, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert RunConfig.read(out).val_weights == weights
