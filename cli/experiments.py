@@ -6,7 +6,7 @@ import click
 from cli.common import emit_json, handle_errors
 from cli.options import (augment_option, data_option, fusion_option, json_option, kg_spec, min_score_option,
                          model_preset_option, patience_option, quiet_option, seed_option, variant_option)
-from grasp.experiments.config import SPLITS, STUDY_ABLATION_SPLITS, STUDY_SPLITS, STUDY_VARIANTS, VAL_WEIGHTS, RunConfig
+from grasp.experiments.config import SPLITS, STUDY_ABLATION_SPLITS, STUDY_SPLITS, STUDY_VARIANTS, NODE_TEXTS, VAL_WEIGHTS, RunConfig
 from grasp.model.config import TRANSFERS
 from grasp.model.registry import MODELS, default_study
 
@@ -51,6 +51,9 @@ def run_options(f):
         click.option("--support-features/--no-support-features", default=None,
                      help="Join the grasp's height on the object and its directions against gravity (clouds z-up) to "
                           "the shape embedding (default: the preset's)."),
+        click.option("--node-text", type=click.Choice(NODE_TEXTS), default=None,
+                     help="What the text model embeds per graph node: its label and WordNet gloss, or the label "
+                          f"alone (default {RunConfig.node_text})."),
         click.option("--epochs", type=click.IntRange(0), default=None,
                      help=f"Training epochs, the cap when early stopping (default {RunConfig.epochs})."),
         patience_option,
@@ -97,6 +100,7 @@ def _run_config(ctx, **o):
         pose_features=o["pose_features"], support_features=o["support_features"], ema=None if o["no_ema"] else (o["ema"] or base.ema),
         patience=None if o["no_early_stopping"] else (o["patience"] or base.patience),
         min_epochs=o["min_epochs"] or base.min_epochs, val_weights=o["val_weights"] or base.val_weights,
+        node_text=o["node_text"] or base.node_text,
     )
 
 

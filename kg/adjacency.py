@@ -37,6 +37,8 @@ class Adjacency:
         edge_score: ``(E,) float64`` confidence (1.0 for curated edges, the generator's score
             for generated ones).
         variant: the variant string it was built from (``tasks+wordnet``).
+        glosses: ``(V,)`` each node's definition (WordNet's, for classes and concepts), None where
+            the records hold none; empty when not exported. Not part of :attr:`digest`.
     """
 
     names: tuple[str, ...]
@@ -46,12 +48,22 @@ class Adjacency:
     edge_type: np.ndarray
     edge_score: np.ndarray
     variant: str
+    glosses: tuple = ()
     _index: dict = field(default_factory=dict, repr=False, compare=False)
     _types: dict = field(default_factory=dict, init=False, repr=False, compare=False)  # node type -> names, on use
 
     def __post_init__(self) -> None:
+        if self.glosses and len(self.glosses) != len(self.names):
+            raise ValueError(f"{len(self.glosses)} glosses for {len(self.names)} nodes")
         object.__setattr__(self, "_index", {n: i for i, n in enumerate(self.names)})
         object.__setattr__(self, "_types", {})
+
+    @property
+    def texts(self) -> tuple[str, ...]:
+        """What a text model embeds for each node: ``"<label>: <gloss>"`` where there is a gloss,
+        else the label (underscores as spaces)."""
+        glosses = self.glosses or (None,) * len(self.labels)
+        return tuple(node_text(lab, g) for lab, g in zip(self.labels, glosses))
 
     @property
     def num_nodes(self) -> int:
@@ -99,6 +111,12 @@ class Adjacency:
         return a
 
 
+def node_text(label: str, gloss: str | None = None) -> str:
+    """``"<label>: <gloss>"``, or the label alone without a gloss (underscores as spaces)."""
+    text = str(label).replace("_", " ").strip()
+    return f"{text}: {gloss.strip()}" if gloss and gloss.strip() else text
+
+
 def adjacency(data: KGData, variant=None, min_score: float = 0.0) -> Adjacency:
     """The ``variant`` of the records ``data`` as arrays (see :class:`Adjacency`).
 
@@ -127,4 +145,5 @@ def adjacency(data: KGData, variant=None, min_score: float = 0.0) -> Adjacency:
         edge_type=np.array([V.RELATION_ID[r] for _, r, _ in keys], dtype=np.int64),
         edge_score=np.array([best[k] for k in keys], dtype=np.float64),
         variant=v.name,
+        glosses=tuple(n.gloss for n in nodes),
     )

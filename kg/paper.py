@@ -5,7 +5,8 @@
 Reads the LaTeX tables "Object Task Combinations" (75 classes and their Stage-1 Used-For
 tasks, 693 edges) and "Object Hypernym Paths" (instance counts and WordNet hypernym paths:
 24 further concepts, 106 Is-A edges). The paper's 56 tasks are the 55 that appear in the
-first table plus ``lock``, which no class is used for.
+first table plus ``lock``, which no class is used for. Classes and concepts carry their WordNet
+definition (``tog:gloss``).
 """
 from __future__ import annotations
 
@@ -62,9 +63,9 @@ def build(tex: str) -> KGData:
 
     classes = sorted({c for c, _ in used_for} | set(counts))
     for c in classes:
-        data.add_node(Node(c, "class", V.label_of(c), "taskgrasp", instance_count=counts.get(c)))
+        data.add_node(Node(c, "class", V.label_of(c), "taskgrasp", instance_count=counts.get(c), gloss=gloss(c)))
     for c in sorted(path_nodes - set(classes)):
-        data.add_node(Node(c, "concept", V.label_of(c), "wordnet"))
+        data.add_node(Node(c, "concept", V.label_of(c), "wordnet", gloss=gloss(c)))
     task_labels = sorted({t for _, t in used_for} | set(EXTRA_TASKS))
     for label in task_labels:
         data.add_node(Node(V.task_name(label), "task", label, "taskgrasp"))
@@ -76,6 +77,15 @@ def build(tex: str) -> KGData:
     if problems:
         raise TogError("paper tables are inconsistent: " + problems[0])
     return data
+
+
+def gloss(synset_name: str) -> str:
+    """The WordNet definition of a class or concept (it tells homonyms apart: ``fork.n.01`` "cutlery
+    used for serving and eating food", ``fork.n.04`` "an agricultural tool ..."); the text models
+    embed ``"<label>: <gloss>"``."""
+    from kg import wordnet
+
+    return wordnet.gloss(synset_name)
 
 
 def default_paper() -> Path | None:

@@ -23,7 +23,7 @@ CHECKPOINT = "checkpoint.pt"  # the file name inside a run folder
 def build(cfg: RunConfig, adj, seed: int | None = None):
     """``(model, model config)`` of a run on the graph ``adj``: the preset (with ``cfg.lr``), text
     (with ``cfg.augment`` / ``fusion`` / ``pose_features`` / ``support_features`` when set), text
-    embeddings for the models that take them, weights initialised from ``seed`` (default ``cfg.seed``)."""
+    embeddings (of ``cfg.node_text``) for the models that take them, weights initialised from ``seed`` (default ``cfg.seed``)."""
     from grasp.model import build_model, preset, text_embeddings
     from grasp.model.registry import get
 
@@ -41,7 +41,7 @@ def build(cfg: RunConfig, adj, seed: int | None = None):
         mcfg = mcfg.with_(support_features=cfg.support_features)
     if cfg.transfer is not None:
         mcfg = mcfg.with_(transfer=cfg.transfer)
-    emb = text_embeddings(adj) if get(cfg.model).text_embeddings else None
+    emb = text_embeddings(adj, glosses=cfg.node_text == "label+gloss") if get(cfg.model).text_embeddings else None
     get(cfg.model).load_class()  # imported before seeding: a first import may draw random numbers
     torch.manual_seed(seed)  # so that the weights depend on the seed only, not on what ran before
     return build_model(cfg.model, mcfg, adj, emb, seed=seed), mcfg

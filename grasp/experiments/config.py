@@ -13,12 +13,13 @@ CONFIG = "config.json"  # the file name inside a run folder
 SPLITS = ("instance", "class", "task", "grasp")  # held-out settings (grasp: every object and task trained on)
 HELDOUT_EDGES = ("all", "train")
 VAL_WEIGHTS = ("objects", "even")  # RunConfig.val_weights
+NODE_TEXTS = ("label+gloss", "label")  # RunConfig.node_text
 # the default study (grasp.experiments.study.StudyConfig; here so that the CLI reads them without numpy)
 STUDY_VARIANTS = ("tasks+wordnet", "tasks", "wordnet")  # graph variants of GCNGrasp (the first: every model's)
 STUDY_SPLITS = ("instance", "task")  # held-out settings
 STUDY_ABLATION_SPLITS = ("task",)  # held-out settings on which GCNGrasp runs every variant (Table 3)
 # fields added after runs were recorded, with the value a record without them was trained with
-_BEFORE = {"ema": None, "min_epochs": 1, "support_features": False, "val_weights": "even"}
+_BEFORE = {"ema": None, "min_epochs": 1, "support_features": False, "val_weights": "even", "node_text": "label"}
 _AFTER = {"split_seed": 0, "transfer": None}  # later fields, left out of to_json at these values
 _TYPES = {"str": (str,), "int": (int,), "float": (int, float), "bool": (bool,), "None": (type(None),)}
 
@@ -56,6 +57,9 @@ class RunConfig:
     transfer: str | None = None  # GCNGrasp: how unseen tasks / classes borrow, grasp.model.config.TRANSFERS (None: the preset's)
     pose_features: bool | None = None  # join the probe's pose features to the shape embedding (None: the preset's)
     support_features: bool | None = None  # join the grasp's features against gravity (grasp.model.support; None: the preset's)
+    node_text: str = "label+gloss"  # what the text model embeds per graph node: "label+gloss" ("<label>: <gloss>"
+    #   where the graph has a definition: WordNet's for the shipped classes and concepts) | "label" (the label
+    #   alone, as before 21 December 2026: homonym classes, fork.n.01 and fork.n.04, got the same vector)
     val_grasps: int | None = 400  # early stopping is judged on at most this many validation grasps (None: all)
     patience: int | None = 5  # early stopping: validation AUC (mean of within-task and same-grasp) after every
     #   epoch; stop after this many epochs without improvement and keep the best epoch's model (None: no
@@ -108,6 +112,8 @@ class RunConfig:
             raise RunError(f"val_grasps must be >= 1, got {self.val_grasps}")
         if self.min_epochs < 1:
             raise RunError(f"min_epochs must be >= 1, got {self.min_epochs}")
+        if self.node_text not in NODE_TEXTS:
+            raise RunError(f"node_text must be one of {', '.join(NODE_TEXTS)}, not {self.node_text!r}")
         if self.val_weights not in VAL_WEIGHTS:
             raise RunError(f"val_weights must be one of {', '.join(VAL_WEIGHTS)}, not {self.val_weights!r}")
         if self.patience is not None and self.patience < 1:

@@ -78,7 +78,8 @@ _KINDS = {"task": "task", "class": "object class"}
 
 
 def node_table(adjacency, node_embeddings: torch.Tensor | None) -> torch.Tensor:
-    """``node_embeddings`` (V, D), or when None the cached text embeddings of the node labels."""
+    """``node_embeddings`` (V, D), or when None the cached text embeddings of the nodes (their
+    labels with their glosses, :func:`~grasp.model.embeddings.text_embeddings`)."""
     if node_embeddings is None:
         from .embeddings import text_embeddings
 

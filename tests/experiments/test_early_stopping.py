@@ -86,6 +86,24 @@ def test_the_curve_follows_the_weighted_score(mini, tmp_path):
                                                            "same_grasp": {"auc": p["same_grasp"], "objects": p["objects"][1]}}, w))
 
 
+def test_a_record_written_before_the_glosses_embedded_the_labels_alone(mini):
+    from grasp.experiments.checkpoint import build
+    from kg.adjacency import adjacency
+    import kg
+
+    doc = RunConfig().to_json()
+    assert doc["node_text"] == "label+gloss"
+    del doc["node_text"]
+    old = RunConfig.from_json(doc)
+    assert old.node_text == "label"
+    adj = adjacency(kg.open(None).view("tasks+wordnet", 0.0), "tasks+wordnet", 0.0)
+    a, b = build(old, adj)[0], build(RunConfig(), adj)[0]
+    i, j = adj.index("fork.n.01"), adj.index("fork.n.04")
+    assert torch.equal(a.nodes.table[i], a.nodes.table[j]) and not torch.equal(b.nodes.table[i], b.nodes.table[j])
+    with pytest.raises(RunError, match="node_text must be one of label[+]gloss, label"):
+        RunConfig(node_text="gloss").validate()
+
+
 def test_a_record_written_before_the_weighted_score_was_stopped_on_the_plain_mean():
     doc = RunConfig().to_json()
     assert doc["val_weights"] == "objects"

@@ -198,3 +198,12 @@ def test_train_options_set_the_validation_weights(mini, tmp_path, flags, weights
                               "-o", str(out), *flags], cwd=ROOT, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert RunConfig.read(out).val_weights == weights
+
+
+@pytest.mark.parametrize("flags, text", [((), "label+gloss"), (("--node-text", "label"), "label")])
+def test_train_options_set_the_node_text(mini, tmp_path, flags, text):
+    out = tmp_path / "r"
+    r = subprocess.run(TOG + ["train", "--model", "random", "--split", "instance", "--data", str(mini), "--quiet",
+                              "-o", str(out), *flags], cwd=ROOT, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert RunConfig.read(out).node_text == text

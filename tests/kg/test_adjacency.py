@@ -4,6 +4,7 @@ from __future__ import annotations
 import json
 
 import numpy as np
+import pytest
 
 import kg
 from kg.adjacency import NODE_TYPES, RELATIONS, adjacency
@@ -24,6 +25,21 @@ def test_adjacency_from_records_equals_the_graphs(shipped):
     a = adjacency(pruned, "tasks")
     assert a.num_edges == 692 and a.digest != adjacency(shipped, "tasks").digest
     assert NODE_TYPES == tuple(VOCAB_TYPES) and RELATIONS == tuple(VOCAB_RELATIONS)
+
+
+def test_glosses_are_exported_beside_the_labels_but_not_digested(shipped):
+    from dataclasses import replace
+
+    from kg.adjacency import node_text
+
+    a = adjacency(shipped, "tasks+wordnet")
+    assert len(a.glosses) == a.num_nodes and len(a.texts) == a.num_nodes
+    bare = replace(a, glosses=())
+    assert bare.digest == a.digest and bare.texts == tuple(lab.replace("_", " ") for lab in a.labels)
+    assert node_text("pick_up") == "pick up" and node_text("mug", "a drinking vessel") == "mug: a drinking vessel"
+    assert node_text("mug", "  ") == "mug"
+    with pytest.raises(ValueError, match="glosses for"):
+        replace(a, glosses=("one",))
 
 
 def test_nodes_by_type_and_name(shipped):

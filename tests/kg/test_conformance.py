@@ -109,6 +109,7 @@ def test_adjacency_is_identical_on_every_backend(filled, shipped):
     for variant in ("tasks", "wordnet", "tasks+wordnet"):
         a, b = g.adjacency(variant), ref.adjacency(variant)
         assert a.digest == b.digest
+        assert a.texts == b.texts and sum(x is not None for x in a.glosses) > 0  # the glosses survive every store
         assert a.edge_index.shape == (2, {"tasks": 693, "wordnet": 106, "tasks+wordnet": 799}[variant])
         assert a.edge_index.dtype == np.int64 and a.node_type.shape == (a.num_nodes,)
 

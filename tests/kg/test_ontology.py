@@ -77,3 +77,16 @@ def test_hand_written_turtle_is_read_with_user_source(tmp_path):
     assert data.nodes["cleaver.n.01"].label == "cleaver"
     assert ("cleaver.n.01", "used_for", "chop", "user") in data.edges
     assert ("cleaver.n.01", "is_a", "knife.n.01", "user") in data.edges
+
+
+def test_classes_and_concepts_carry_their_wordnet_gloss_which_tells_homonyms_apart(paper_data):
+    from kg.adjacency import adjacency
+
+    for name, node in paper_data.nodes.items():
+        assert (node.gloss is not None) == (node.type in ("class", "concept")), name
+    adj = adjacency(kg.open().data(), "tasks+wordnet")
+    texts = dict(zip(adj.names, adj.texts))
+    assert adj.labels[adj.index("fork.n.01")] == adj.labels[adj.index("fork.n.04")] == "fork"
+    assert texts["fork.n.01"] == "fork: cutlery used for serving and eating food"
+    assert texts["fork.n.04"].startswith("fork: an agricultural tool")
+    assert texts["pick_up"] == "pick up"  # tasks: the label

@@ -86,3 +86,20 @@ def test_node_table_frozen_or_trainable():
     assert torch.equal(train(torch.tensor([1, 1]))[0], t[1])
     with pytest.raises(EmbeddingError):
         E.NodeTable(torch.randn(5))
+
+
+def test_glosses_tell_homonym_classes_apart(tmp_path):
+    import kg
+    from kg.adjacency import adjacency
+
+    adj = adjacency(kg.open().data(), "tasks+wordnet")
+    i, j = adj.index("fork.n.01"), adj.index("fork.n.04")
+    bare = E.text_embeddings(adj, cache_dir=tmp_path, glosses=False)
+    assert torch.equal(bare[i], bare[j])  # both are "fork"
+    table = E.text_embeddings(adj, cache_dir=tmp_path)  # "<label>: <gloss>"
+    cos = lambda a, b: float(table[adj.index(a)] @ table[adj.index(b)])
+    assert cos("fork.n.01", "fork.n.04") < 0.9
+    assert cos("fork.n.01", "spoon.n.01") > cos("fork.n.04", "spoon.n.01")  # cutlery beside cutlery
+    k = adj.index("pour")
+    assert torch.allclose(table[k], bare[k])  # a task has no gloss: its label
+    assert len(list(tmp_path.glob("*.npy"))) == 2
