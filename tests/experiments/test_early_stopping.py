@@ -71,7 +71,7 @@ def test_the_validation_score_weighs_each_auc_by_its_objects():
     assert val_score(d, "objects") == pytest.approx((0.8 * 30 + 0.2 * 10) / 40)
     assert val_score(d, "even") == pytest.approx(0.5)
     lacking = {"within_task": {"auc": 0.7, "objects": 12}, "same_grasp": {"auc": float("nan"), "objects": 0}}
-    assert val_score(lacking, "objects") == val_score(lacking, "even") == pytest.approx(0.7)  # a fold without same-grasp groups
+    assert val_score(lacking, "objects") == pytest.approx(0.7) and val_score(lacking, "even") == pytest.approx(0.7)  # no same-grasp groups
     none = {m: {"auc": float("nan"), "objects": 0} for m in ("within_task", "same_grasp")}
     assert val_score(none) != val_score(none)  # NaN
 
