@@ -61,7 +61,7 @@ class RunConfig:
     #   where the graph has a definition: WordNet's for the shipped classes and concepts) | "label" (the label
     #   alone, as before 21 December 2026: homonym classes, fork.n.01 and fork.n.04, got the same vector)
     val_grasps: int | None = 400  # early stopping is judged on at most this many validation grasps (None: all)
-    patience: int | None = 5  # early stopping: validation AUC (mean of within-task and same-grasp) after every
+    patience: int | None = 5  # early stopping: validation AUC (within-task and same-grasp, see val_weights) after every
     #   epoch; stop after this many epochs without improvement and keep the best epoch's model (None: no
     #   validation, keep the last epoch). With the moving average the curve can stay flat for 4-6 epochs
     #   before it rises (2 stopped one held-out-instance run at its 5th epoch, kept its 2nd: 0.634 / 0.652;
