@@ -182,28 +182,18 @@ def test_train_options_set_the_moving_average(mini, tmp_path, flags, ema):
     assert RunConfig.read(out).ema == ema
 
 
-@pytest.mark.parametrize("flags, support", [((), None), (("--support-features",), True), (("--no-support-features",), False)])
-def test_train_options_set_the_support_features(mini, tmp_path, flags, support):
+@pytest.mark.parametrize("flags, field, value", [
+    ((), "support_features", None),  # None: the preset's (fast: on)
+    (("--support-features",), "support_features", True),
+    (("--no-support-features",), "support_features", False),
+    ((), "val_weights", "objects"),
+    (("--val-weights", "even"), "val_weights", "even"),
+    ((), "node_text", "label+gloss"),
+    (("--node-text", "label"), "node_text", "label"),
+])
+def test_train_options_reach_the_run_record(mini, tmp_path, flags, field, value):
     out = tmp_path / "r"
     r = subprocess.run(TOG + ["train", "--model", "random", "--split", "instance", "--data", str(mini), "--quiet",
                               "-o", str(out), *flags], cwd=ROOT, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
-    assert RunConfig.read(out).support_features is support  # None: the preset's (fast: on)
-
-
-@pytest.mark.parametrize("flags, weights", [((), "objects"), (("--val-weights", "even"), "even")])
-def test_train_options_set_the_validation_weights(mini, tmp_path, flags, weights):
-    out = tmp_path / "r"
-    r = subprocess.run(TOG + ["train", "--model", "random", "--split", "instance", "--data", str(mini), "--quiet",
-                              "-o", str(out), *flags], cwd=ROOT, capture_output=True, text=True)
-    assert r.returncode == 0, r.stderr
-    assert RunConfig.read(out).val_weights == weights
-
-
-@pytest.mark.parametrize("flags, text", [((), "label+gloss"), (("--node-text", "label"), "label")])
-def test_train_options_set_the_node_text(mini, tmp_path, flags, text):
-    out = tmp_path / "r"
-    r = subprocess.run(TOG + ["train", "--model", "random", "--split", "instance", "--data", str(mini), "--quiet",
-                              "-o", str(out), *flags], cwd=ROOT, capture_output=True, text=True)
-    assert r.returncode == 0, r.stderr
-    assert RunConfig.read(out).node_text == text
+    assert getattr(RunConfig.read(out), field) == value and type(getattr(RunConfig.read(out), field)) is type(value)
