@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from kg.adjacency import node_text
 from kg.errors import TogError
 from kg.generators.base import FeatureGenerator
 from kg.records import KGData, Node
@@ -33,8 +34,7 @@ def node_gloss(node: Node) -> str | None:
 
 
 def class_text(node: Node) -> str:
-    g = node_gloss(node)
-    return f"{node.label}: {g}" if g else node.label
+    return node_text(node.label, node_gloss(node))  # "<label>: <gloss>", as the grasp models embed it
 
 
 def task_text(node: Node) -> str:
