@@ -10,6 +10,7 @@ Checkpoints are written atomically (a reader sees the old file or the new one) a
 """
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import torch
@@ -20,10 +21,11 @@ from grasp.experiments.errors import RunError
 CHECKPOINT = "checkpoint.pt"  # the file name inside a run folder
 
 
-def build(cfg: RunConfig, adj, seed: int | None = None):
+def build(cfg: RunConfig, adj, seed: int | None = None, point_channels: int = 0):
     """``(model, model config)`` of a run on the graph ``adj``: the preset (with ``cfg.lr``), text
     (with ``cfg.augment`` / ``fusion`` / ``pose_features`` / ``support_features`` when set), text
-    embeddings (of ``cfg.node_text``) for the models that take them, weights initialised from ``seed`` (default ``cfg.seed``)."""
+    embeddings (of ``cfg.node_text``) for the models that take them, weights initialised from ``seed`` (default ``cfg.seed``).
+    ``point_channels``: per-point input channels beyond the encoding's (:attr:`Inputs.point_channels`)."""
     from grasp.model import build_model, preset, text_embeddings
     from grasp.model.registry import get
 
@@ -41,6 +43,8 @@ def build(cfg: RunConfig, adj, seed: int | None = None):
         mcfg = mcfg.with_(support_features=cfg.support_features)
     if cfg.transfer is not None:
         mcfg = mcfg.with_(transfer=cfg.transfer)
+    if point_channels:
+        mcfg = mcfg.with_(encoder=replace(mcfg.encoder, in_features=mcfg.encoder.in_features + point_channels))
     emb = text_embeddings(adj, glosses=cfg.node_text == "label+gloss") if get(cfg.model).text_embeddings else None
     get(cfg.model).load_class()  # imported before seeding: a first import may draw random numbers
     torch.manual_seed(seed)  # so that the weights depend on the seed only, not on what ran before

@@ -45,6 +45,8 @@ def sample_seed(seed: int, epoch: int, index: int) -> int:
 class Inputs:
     """Encodes items of one dataset for one model (node indices resolved through the model)."""
 
+    point_channels = 0  # per-point channels a subclass adds to the encoder's (grasp.experiments.oracle)
+
     def __init__(self, data: TaskGraspData, model, n_points: int | None = None):
         self.data = data
         self.model = model

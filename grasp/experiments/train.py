@@ -115,8 +115,12 @@ def missing_from_graph(adj, data: TaskGraspData, samples: list[Sample]) -> list[
 
 # ---------------------------------------------------------------- the run
 
-def run(cfg: RunConfig, out: str | Path, *, progress: bool = True, data: TaskGraspData | None = None) -> dict:
-    """Train (or resume) and evaluate one run; returns its metrics document."""
+def run(cfg: RunConfig, out: str | Path, *, progress: bool = True, data: TaskGraspData | None = None,
+        inputs_class: type[Inputs] = Inputs) -> dict:
+    """Train (or resume) and evaluate one run; returns its metrics document. ``inputs_class``: the
+    encoder inputs (a subclass of :class:`Inputs` adds per-point channels: the part oracle of
+    :mod:`grasp.experiments.oracle`): its name is written beside the configuration (``inputs.txt``;
+    none for the default) and a folder holding a run of other inputs is refused."""
     from grasp.data import procedural, splits
 
     cfg.validate()
@@ -135,12 +139,17 @@ def run(cfg: RunConfig, out: str | Path, *, progress: bool = True, data: TaskGra
     torch.utils.deterministic.fill_uninitialized_memory = False
     try:
         out.mkdir(parents=True, exist_ok=True)
-        cfg_path = out / CONFIG
+        cfg_path, marker, name = out / CONFIG, out / INPUTS, _inputs_name(inputs_class)
         if cfg_path.is_file():
             old = RunConfig.read(out)
             if old != cfg:
                 raise RunError(f"{out} holds a different run ({old.name}); use another folder")
+            held = marker.read_text(encoding="utf-8").strip() if marker.is_file() else None
+            if held != name:
+                raise RunError(f"{out} holds a run with other inputs ({held or 'the default'}); use another folder")
         elif world.main:
+            if name:
+                atomic_write(marker, name + "\n")
             write_json(cfg_path, cfg.to_json())
         if (out / "metrics.json").is_file():
             return read_json(out / "metrics.json")
@@ -163,9 +172,9 @@ def run(cfg: RunConfig, out: str | Path, *, progress: bool = True, data: TaskGra
             epochs_done = 1
             train_s = time.time() - t0
         else:
-            model, mcfg = build(cfg, adj)
+            model, mcfg = build(cfg, adj, point_channels=inputs_class.point_channels)
             model.to(world.device)
-            inputs = Inputs(data, model)
+            inputs = inputs_class(data, model)
             if model_info(cfg.model).trainable and cfg.epochs > 0:
                 epochs_done, curve = _train(cfg, model, inputs, train, out, world, progress,
                                             validation_samples(data, fold, cfg.val_grasps))
@@ -188,6 +197,8 @@ def run(cfg: RunConfig, out: str | Path, *, progress: bool = True, data: TaskGra
             "model_config": _jsonable(mcfg),
             "code": {"git_commit": git_commit()}, "versions": versions(),
         }
+        if _inputs_name(inputs_class):
+            doc["inputs"] = _inputs_name(inputs_class)
         write_json(out / "metrics.json", doc)
         hold.reached("run")
         return doc
@@ -196,6 +207,14 @@ def run(cfg: RunConfig, out: str | Path, *, progress: bool = True, data: TaskGra
         torch.use_deterministic_algorithms(deterministic)
         torch.utils.deterministic.fill_uninitialized_memory = fill
         distributed.finish(world)
+
+
+INPUTS = "inputs.txt"  # in a run folder: the encoder inputs' class when not the default
+
+
+def _inputs_name(inputs_class: type[Inputs]) -> str | None:
+    """What a run folder records of its inputs: None for the default ones."""
+    return None if inputs_class is Inputs else f"{inputs_class.__module__}.{inputs_class.__qualname__}"
 
 
 def _jsonable(obj):
