@@ -51,6 +51,9 @@ def run_options(f):
         click.option("--support-features/--no-support-features", default=None,
                      help="Join the grasp's height on the object and its directions against gravity (clouds z-up) to "
                           "the shape embedding (default: the preset's)."),
+        click.option("--local-shape/--no-local-shape", default=None,
+                     help="Object points carry their local shape descriptors (the spread of their neighbourhood at "
+                          "two scales; gripper-frame presets; default: the preset's)."),
         click.option("--node-text", type=click.Choice(NODE_TEXTS), default=None,
                      help="What the text model embeds per graph node: its label and WordNet gloss, or the label "
                           f"alone (default {RunConfig.node_text})."),
@@ -97,7 +100,8 @@ def _run_config(ctx, **o):
         batch_size=o["batch_size"] or base.batch_size, train_samples=samples, lr=o["lr"], optimizer=o["optimizer"],
         heldout_edges=o["heldout_edges"], stage1_negatives=not o["no_stage1_negatives"], min_score=o["min_score"],
         kg=o["kg_spec"] or kg_spec(ctx), data=o["data_dir"], augment=o["augment"], fusion=o["fusion"], transfer=o["transfer"],
-        pose_features=o["pose_features"], support_features=o["support_features"], ema=None if o["no_ema"] else (o["ema"] or base.ema),
+        pose_features=o["pose_features"], support_features=o["support_features"],
+        local_shape=o["local_shape"], ema=None if o["no_ema"] else (o["ema"] or base.ema),
         patience=None if o["no_early_stopping"] else (o["patience"] or base.patience),
         min_epochs=o["min_epochs"] or base.min_epochs, val_weights=o["val_weights"] or base.val_weights,
         node_text=o["node_text"] or base.node_text,

@@ -23,7 +23,7 @@ CHECKPOINT = "checkpoint.pt"  # the file name inside a run folder
 
 def build(cfg: RunConfig, adj, seed: int | None = None, point_channels: int = 0):
     """``(model, model config)`` of a run on the graph ``adj``: the preset (with ``cfg.lr``), text
-    (with ``cfg.augment`` / ``fusion`` / ``pose_features`` / ``support_features`` when set), text
+    (with ``cfg.augment`` / ``fusion`` / ``pose_features`` / ``support_features`` / ``local_shape`` when set), text
     embeddings (of ``cfg.node_text``) for the models that take them, weights initialised from ``seed`` (default ``cfg.seed``).
     ``point_channels``: per-point input channels beyond the encoding's (:attr:`Inputs.point_channels`)."""
     from grasp.model import build_model, preset, text_embeddings
@@ -43,6 +43,14 @@ def build(cfg: RunConfig, adj, seed: int | None = None, point_channels: int = 0)
         mcfg = mcfg.with_(support_features=cfg.support_features)
     if cfg.transfer is not None:
         mcfg = mcfg.with_(transfer=cfg.transfer)
+    if cfg.local_shape is not None and cfg.local_shape != mcfg.encoder.local_shape:
+        from grasp.model.local_shape import CHANNELS
+
+        if mcfg.encoder.frame != "gripper":
+            raise RunError(f"local_shape needs a gripper-frame encoder; preset {cfg.preset!r} has the {mcfg.encoder.frame} frame")
+        step = CHANNELS if cfg.local_shape else -CHANNELS
+        mcfg = mcfg.with_(encoder=replace(mcfg.encoder, local_shape=cfg.local_shape,
+                                          in_features=mcfg.encoder.in_features + step))
     if point_channels:
         mcfg = mcfg.with_(encoder=replace(mcfg.encoder, in_features=mcfg.encoder.in_features + point_channels))
     emb = text_embeddings(adj, glosses=cfg.node_text == "label+gloss") if get(cfg.model).text_embeddings else None

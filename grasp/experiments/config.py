@@ -20,7 +20,8 @@ STUDY_SPLITS = ("instance", "task")  # held-out settings
 STUDY_ABLATION_SPLITS = ("task",)  # held-out settings on which GCNGrasp runs every variant (Table 3)
 # fields added after runs were recorded, with the value a record without them was trained with
 _BEFORE = {"ema": None, "min_epochs": 1, "support_features": False, "val_weights": "even", "node_text": "label"}
-_AFTER = {"split_seed": 0, "transfer": None}  # later fields, left out of to_json at these values
+_AFTER = {"split_seed": 0, "transfer": None, "local_shape": None}  # later fields, left out of to_json at these values
+#   (a field moves to _BEFORE when a preset's default changes: records without it keep what they trained with)
 _TYPES = {"str": (str,), "int": (int,), "float": (int, float), "bool": (bool,), "None": (type(None),)}
 
 
@@ -57,6 +58,8 @@ class RunConfig:
     transfer: str | None = None  # GCNGrasp: how unseen tasks / classes borrow, grasp.model.config.TRANSFERS (None: the preset's)
     pose_features: bool | None = None  # join the probe's pose features to the shape embedding (None: the preset's)
     support_features: bool | None = None  # join the grasp's features against gravity (grasp.model.support; None: the preset's)
+    local_shape: bool | None = None  # object points carry local shape descriptors (grasp.model.local_shape; gripper-frame
+    #   encoders only; None: the preset's)
     node_text: str = "label+gloss"  # what the text model embeds per graph node: "label+gloss" ("<label>: <gloss>"
     #   where the graph has a definition: WordNet's for the shipped classes and concepts) | "label" (the label
     #   alone, as before 21 December 2026: homonym classes, fork.n.01 and fork.n.04, got the same vector)

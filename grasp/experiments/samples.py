@@ -83,18 +83,39 @@ class Inputs:
         if self.enc_cfg.frame != "gripper" or not self.enc_cfg.local_points:
             return None
         if (obj, gid) not in self._crops:
-            from grasp.model.inputs import gripper_crop
-
             ids = self.data.grasp_ids[obj]
             k = self.enc_cfg.local_points
 
-            def crops():
-                poses = torch.as_tensor(np.stack([self.grasp(obj, i) for i in ids]), dtype=torch.float32)
-                return gripper_crop(self.cloud(obj), poses, k)  # (G, k, 3)
+            def crops():  # gripper_crop's values, from its indices
+                poses = self._poses(obj)
+                return (self.cloud(obj)[self._crop_index(obj)] - poses[:, None, :3, 3]) @ poses[:, :3, :3]  # (G, k, 3)
 
             for i, c in zip(ids, self.data.memo(("crops", obj, k), crops)):
                 self._crops[(obj, i)] = c.unsqueeze(0)
         return self._crops[(obj, gid)]
+
+    def _poses(self, obj: str) -> torch.Tensor:
+        """``(G, 4, 4) float32``: the poses of an object's grasps, in ``grasp_ids`` order."""
+        return torch.as_tensor(np.stack([self.grasp(obj, i) for i in self.data.grasp_ids[obj]]), dtype=torch.float32)
+
+    def _crop_index(self, obj: str) -> torch.Tensor:
+        """``(G, k)``: which cloud points the crops of an object's grasps hold (:func:`gripper_crop_index`)."""
+        from grasp.model.inputs import gripper_crop_index
+
+        k = self.enc_cfg.local_points
+        return self.data.memo(("crop_index", obj, k), lambda: gripper_crop_index(self.cloud(obj), self._poses(obj), k))
+
+    def local_shape(self, obj: str) -> torch.Tensor:
+        """``(N, F) float32``: the local shape descriptors of an object's points
+        (:func:`grasp.model.local_shape.local_shape`), computed once per loaded dataset."""
+        from grasp.model.local_shape import local_shape
+
+        return self.data.memo(("local_shape", obj), lambda: local_shape(self.cloud(obj)))
+
+    def crop_shape(self, obj: str, gid: int) -> torch.Tensor:
+        """``(1, k, F)``: the descriptors of the points of a grasp's crop."""
+        row = self.data.grasp_ids[obj].index(gid)
+        return self.local_shape(obj)[self._crop_index(obj)[row]].unsqueeze(0)
 
     def grasp_features(self, obj: str, gid: int) -> torch.Tensor:
         """``(1, F) float32``: the per-grasp features of a grasp (models with ``pose_features`` or
@@ -164,8 +185,11 @@ class Inputs:
         if e.frame == "gripper":
             crops = torch.cat([self.crop(it.obj, it.grasp_id) for it in items]) if e.local_points else None
             frames = [self.frame(it.obj) for it in items] if e.context != "gripper" else None
+            shapes = [self.local_shape(it.obj) for it in items] if e.local_shape else None
+            crop_shapes = torch.cat([self.crop_shape(it.obj, it.grasp_id) for it in items]) \
+                if e.local_shape and e.local_points else None
             pts = I.encode_gripper_batch(clouds, poses, seeds, e.num_points, e.local_points, e.frame_scale, crops,
-                                         frames)  # (B, n, 5)
+                                         frames, shapes, crop_shapes)  # (B, n, 5 [+ F])
             pts = pts if aug is None else I.augment_gripper_batch(pts, aug, aug_seeds)
         else:
             pts = I.encode_batch(clouds, poses, seeds, e.num_points)  # (B, n + 7, 4)

@@ -47,6 +47,9 @@ class EncoderConfig:
     #   object's "principal"-axis frame, an "upright" one (z up, x the long horizontal axis) or the data's own
     #   "object" axes (grasp.model.inputs.context_frame; only the last depends on the object's pose)
     mlp: tuple[int, ...] = (64, 128, 256)  # pointnet: widths of the shared per-point MLP
+    local_shape: bool = False  # gripper frame: every object point carries its local shape descriptors (the spread
+    #   of its neighbourhood at two scales, grasp.model.local_shape) as 6 more channels after xyz; in_features
+    #   counts them (RunConfig.local_shape adjusts it)
 
 
 @dataclass(frozen=True)

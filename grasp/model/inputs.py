@@ -250,13 +250,24 @@ def gripper_crop(xyz: torch.Tensor, grasps: torch.Tensor, n_local: int, radius: 
         xyz: (N, 3), grasps: (M, 4, 4) -> (M, n_local, 3)
     """
     rot, trans = grasps[:, :3, :3].float(), grasps[:, :3, 3].float()
-    d = torch.cdist(trans, xyz)  # (M, N)
+    near = gripper_crop_index(xyz, grasps, n_local, radius, seed)  # (M, n_local)
+    return (xyz[near] - trans[:, None]) @ rot  # (M, n_local, 3)
+
+
+def gripper_crop_index(xyz: torch.Tensor, grasps: torch.Tensor, n_local: int, radius: float = CROP_RADIUS,
+                       seed: int = 0) -> torch.Tensor:
+    """Which cloud points :func:`gripper_crop` takes (row by row, in its order).
+
+    Shapes:
+        xyz: (N, 3), grasps: (M, 4, 4) -> (M, n_local) int64
+    """
+    d = torch.cdist(grasps[:, :3, 3].float(), xyz)  # (M, N)
     g = torch.Generator().manual_seed(seed)
     key = torch.where(d <= radius, torch.rand(d.shape, generator=g), 1.0 + d)  # in the ball: random order first
     near = key.topk(min(n_local, xyz.shape[0]), dim=1, largest=False).indices  # (M, k)
     if near.shape[1] < n_local:
         near = torch.cat([near, near[:, :1].expand(-1, n_local - near.shape[1])], dim=1)
-    return (xyz[near] - trans[:, None]) @ rot  # (M, n_local, 3)
+    return near
 
 
 def principal_axes(xyz: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
@@ -311,7 +322,8 @@ CONTEXTS = ("gripper", "principal", "upright", "object")  # EncoderConfig.contex
 def encode_gripper(cloud, grasps, n_points: int = 256, n_local: int = 128, scale: float = 0.25,
                    seed: int | torch.Generator | None = 0, crop: torch.Tensor | None = None,
                    context: str = "gripper", frame: tuple[torch.Tensor, torch.Tensor] | None = None,
-                   checked: bool = False) -> torch.Tensor:
+                   checked: bool = False, shape: torch.Tensor | None = None,
+                   crop_shape: torch.Tensor | None = None) -> torch.Tensor:
     """The object cloud expressed in each grasp's own frame: a local crop plus global context.
 
     For each grasp: ``n_local`` object points nearest to the grasp centre (the closing region and
@@ -324,10 +336,12 @@ def encode_gripper(cloud, grasps, n_points: int = 256, n_local: int = 128, scale
     principal-axis frame instead (axes by decreasing variance, signs by the third moment; pose
     invariant as well), which tells directly where along the object the hand is. ``checked``:
     ``cloud`` is a float32 tensor the caller has validated already (a trainer encodes each object's
-    cloud for every one of its grasps; the result is the same).
+    cloud for every one of its grasps; the result is the same). ``shape``: per-point descriptors of
+    the cloud (:func:`grasp.model.local_shape.local_shape`) carried by every object point as F more
+    channels after xyz (0 on the gripper points); ``crop_shape``: those of ``crop`` when it is given.
 
     Shapes:
-        cloud: (N, 3+), grasps: (4, 4) or (M, 4, 4) -> (M, n_points, 5)
+        cloud: (N, 3+), grasps: (4, 4) or (M, 4, 4), shape: (N, F) -> (M, n_points, 5 [+ F])
     """
     if not checked:
         cloud = _as_tensor(cloud, "cloud", ndim=(2,))
@@ -344,7 +358,14 @@ def encode_gripper(cloud, grasps, n_points: int = 256, n_local: int = 128, scale
         raise InputError(f"context must be one of {', '.join(CONTEXTS)}, not {context!r}")
     xyz = cloud[:, :3]
     M = grasps.shape[0]
-    glob = resample(xyz, n_points - n_local, make_generator(seed))  # (n_g, 3) shared by the M grasps
+    if shape is not None and (shape.dim() != 2 or shape.shape[0] != xyz.shape[0]):
+        raise InputError(f"shape must be (N, F) for the cloud's {xyz.shape[0]} points, got {tuple(shape.shape)}")
+    glob_shape = None
+    if shape is None:
+        glob = resample(xyz, n_points - n_local, make_generator(seed))  # (n_g, 3) shared by the M grasps
+    else:  # the same draw, the descriptors along
+        both = resample(torch.cat([xyz, shape.to(xyz.dtype)], dim=1), n_points - n_local, make_generator(seed))
+        glob, glob_shape = both[:, :3], both[:, 3:]  # (n_g, 3), (n_g, F)
     if context != "gripper":
         mean, axes = context_frame(xyz, context) if frame is None else frame  # (3,), (3, 3)
         ctx = torch.cat([((glob - mean) @ axes).unsqueeze(0).expand(M, -1, -1),
@@ -352,13 +373,22 @@ def encode_gripper(cloud, grasps, n_points: int = 256, n_local: int = 128, scale
     else:
         ctx = (glob.unsqueeze(0) - grasps[:, None, :3, 3]) @ grasps[:, :3, :3]  # (M, n_g, 3) gripper frame
     if n_local and crop is None:
-        crop = gripper_crop(xyz, grasps, n_local)
-    return _gripper_inputs(ctx, context != "gripper", crop if n_local else None, scale)
+        near = gripper_crop_index(xyz, grasps, n_local)  # (M, n_local)
+        crop = (xyz[near] - grasps[:, None, :3, 3].float()) @ grasps[:, :3, :3].float()  # as gripper_crop
+        if shape is not None:
+            crop_shape = shape.to(xyz.dtype)[near]  # (M, n_local, F)
+    if shape is not None and n_local and crop_shape is None:
+        raise InputError("a given crop needs its crop_shape when the points carry shape descriptors")
+    ctx_shape = None if glob_shape is None else glob_shape.unsqueeze(0).expand(M, -1, -1)  # (M, n_g, F)
+    return _gripper_inputs(ctx, context != "gripper", crop if n_local else None, scale, ctx_shape,
+                           crop_shape if n_local else None)
 
 
 def encode_gripper_batch(clouds: list[torch.Tensor], grasps: torch.Tensor, seeds: list[int], n_points: int,
                          n_local: int, scale: float, crops: torch.Tensor | None,
-                         frames: list[tuple[torch.Tensor, torch.Tensor]] | None) -> torch.Tensor:
+                         frames: list[tuple[torch.Tensor, torch.Tensor]] | None,
+                         shapes: list[torch.Tensor] | None = None,
+                         crop_shapes: torch.Tensor | None = None) -> torch.Tensor:
     """Row ``i`` equals ``encode_gripper(clouds[i], grasps[i], ..., seed=seeds[i], crop=crops[i:i+1],
     frame=frames[i], checked=True)`` (byte for byte), for B grasps of possibly different objects in
     one pass: a trainer's batch. Only the resampling and the context frame's product run per grasp.
@@ -367,26 +397,38 @@ def encode_gripper_batch(clouds: list[torch.Tensor], grasps: torch.Tensor, seeds
         clouds: B validated float32 ``(N_i, 3)`` clouds (one object's tensor may repeat).
         grasps: ``(B, 4, 4)`` float32 poses; crops: ``(B, n_local, 3)`` their :func:`gripper_crop`
             (None when ``n_local == 0``); frames: per grasp its cloud's context frame ``(mean (3,),
-            axes (3, 3))`` (None: the gripper context).
+            axes (3, 3))`` (None: the gripper context); shapes: per grasp its cloud's ``(N_i, F)``
+            descriptors and crop_shapes ``(B, n_local, F)`` those of the crops (None: none).
 
     Shapes:
-        -> (B, n_points, 5)
+        -> (B, n_points, 5 [+ F])
     """
-    globs = [resample(c, n_points - n_local, make_generator(sd)) for c, sd in zip(clouds, seeds)]  # B x (n_g, 3)
+    ctx_shape = None
+    if shapes is None:
+        globs = [resample(c, n_points - n_local, make_generator(sd)) for c, sd in zip(clouds, seeds)]  # B x (n_g, 3)
+    else:
+        both = [resample(torch.cat([c, f], dim=1), n_points - n_local, make_generator(sd))
+                for c, f, sd in zip(clouds, shapes, seeds)]  # B x (n_g, 3 + F)
+        globs = [b[:, :3] for b in both]
+        ctx_shape = torch.stack([b[:, 3:] for b in both])  # (B, n_g, F)
     if frames is not None:  # per grasp, the very products encode_gripper computes (a batched one rounds differently)
         ctx = torch.stack([torch.cat([(gl - mean) @ axes, (gripper_points(grasps[i:i + 1])[0] - mean) @ axes])
                            for i, (gl, (mean, axes)) in enumerate(zip(globs, frames))])  # (B, n_g + 7, 3)
     else:
         ctx = (torch.stack(globs) - grasps[:, None, :3, 3]) @ grasps[:, :3, :3]  # (B, n_g, 3)
-    return _gripper_inputs(ctx, frames is not None, crops if n_local else None, scale)
+    return _gripper_inputs(ctx, frames is not None, crops if n_local else None, scale, ctx_shape,
+                           crop_shapes if n_local else None)
 
 
-def _gripper_inputs(ctx: torch.Tensor, framed: bool, crop: torch.Tensor | None, scale: float) -> torch.Tensor:
+def _gripper_inputs(ctx: torch.Tensor, framed: bool, crop: torch.Tensor | None, scale: float,
+                    ctx_shape: torch.Tensor | None = None, crop_shape: torch.Tensor | None = None) -> torch.Tensor:
     """The channels of :func:`encode_gripper` from each grasp's context points (its drawn global
-    points, then with ``framed`` the 7 gripper points, in the context frame) and local crop.
+    points, then with ``framed`` the 7 gripper points, in the context frame) and local crop; with
+    ``ctx_shape`` (the drawn global points' descriptors) and ``crop_shape``, F channels after xyz.
 
     Shapes:
-        ctx: (M, n_g (+ 7), 3), crop: (M, n_local, 3) -> (M, n_g (+ 7) + n_local, 5)
+        ctx: (M, n_g (+ 7), 3), crop: (M, n_local, 3), ctx_shape: (M, n_g, F), crop_shape: (M, n_local, F)
+        -> (M, n_g (+ 7) + n_local, 5 [+ F])
     """
     from grasp.geometry import DEFAULT_HAND
 
@@ -404,7 +446,13 @@ def _gripper_inputs(ctx: torch.Tensor, framed: bool, crop: torch.Tensor | None, 
     inside = ((local >= lo) & (local <= hi)).all(dim=-1).float()  # (M, n)
     if framed:
         inside = inside * (kind == 1)  # only the crop is in the gripper frame
-    return torch.cat([local / scale, inside.unsqueeze(-1), kind.unsqueeze(-1)], dim=-1)
+    if ctx_shape is None:
+        return torch.cat([local / scale, inside.unsqueeze(-1), kind.unsqueeze(-1)], dim=-1)
+    F = ctx_shape.shape[-1]
+    rows = [ctx_shape] + ([torch.zeros(M, NUM_GRIPPER_POINTS, F)] if framed else [])
+    rows += [crop_shape] if crop is not None else []
+    shape = torch.cat(rows, dim=1).to(local.dtype)  # (M, n, F), 0 on the gripper points
+    return torch.cat([local / scale, shape, inside.unsqueeze(-1), kind.unsqueeze(-1)], dim=-1)
 
 
 def _gripper_draws(B: int, N: int, aug: "Augmentation", g: torch.Generator) -> dict[str, torch.Tensor]:
@@ -470,14 +518,21 @@ AUGMENTATIONS = {
 
 
 def encode_for(enc_cfg, cloud, grasps, seed: int | torch.Generator | None = 0, crop=None, frame=None,
-               checked: bool = False) -> torch.Tensor:
+               checked: bool = False, shape=None, crop_shape=None) -> torch.Tensor:
     """The model input of an encoder configuration (``enc_cfg.frame``): (M, N, 3 + in_features).
     ``crop`` / ``frame``: the grasps' :func:`gripper_crop` and the cloud's :func:`principal_axes`
     when already computed; ``checked``: the cloud is a validated float32 tensor (gripper-frame
-    encodings; the result is the same)."""
+    encodings; the result is the same). With ``enc_cfg.local_shape``: ``shape`` the cloud's
+    :func:`grasp.model.local_shape.local_shape` (computed here when None), ``crop_shape`` the
+    given crop's."""
     if enc_cfg.frame == "gripper":
+        if enc_cfg.local_shape and shape is None:
+            from grasp.model.local_shape import local_shape
+
+            shape = local_shape(cloud)
         return encode_gripper(cloud, grasps, enc_cfg.num_points, enc_cfg.local_points, enc_cfg.frame_scale, seed,
-                              crop, enc_cfg.context, frame, checked)
+                              crop, enc_cfg.context, frame, checked, shape if enc_cfg.local_shape else None,
+                              crop_shape)
     return encode(cloud, grasps, enc_cfg.num_points, seed).points
 
 

@@ -186,6 +186,8 @@ def test_train_options_set_the_moving_average(mini, tmp_path, flags, ema):
     ((), "support_features", None),  # None: the preset's (fast: on)
     (("--support-features",), "support_features", True),
     (("--no-support-features",), "support_features", False),
+    ((), "local_shape", None),  # None: the preset's (fast: off)
+    (("--local-shape",), "local_shape", True),
     ((), "val_weights", "objects"),
     (("--val-weights", "even"), "val_weights", "even"),
     ((), "node_text", "label+gloss"),
