@@ -19,8 +19,9 @@ STUDY_VARIANTS = ("tasks+wordnet", "tasks", "wordnet")  # graph variants of GCNG
 STUDY_SPLITS = ("instance", "task")  # held-out settings
 STUDY_ABLATION_SPLITS = ("task",)  # held-out settings on which GCNGrasp runs every variant (Table 3)
 # fields added after runs were recorded, with the value a record without them was trained with
-_BEFORE = {"ema": None, "min_epochs": 1, "support_features": False, "val_weights": "even", "node_text": "label"}
-_AFTER = {"split_seed": 0, "transfer": None, "local_shape": None}  # later fields, left out of to_json at these values
+_BEFORE = {"ema": None, "min_epochs": 1, "support_features": False, "val_weights": "even", "node_text": "label",
+           "local_shape": False}
+_AFTER = {"split_seed": 0, "transfer": None}  # later fields, left out of to_json at these values
 #   (a field moves to _BEFORE when a preset's default changes: records without it keep what they trained with)
 _TYPES = {"str": (str,), "int": (int,), "float": (int, float), "bool": (bool,), "None": (type(None),)}
 

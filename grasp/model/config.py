@@ -115,9 +115,12 @@ class GCNGraspConfig:
         task same-grasp AUC over three fold assignments 0.634 against 0.599 with the graph alone,
         fold means; held-out instance 0.785 / 0.790 against 0.793 / 0.788); the grasp's height on the object
         and its directions against gravity join the shape embedding (``support_features``, since 21 December
-        2026: held-out instance 0.803 / 0.792 against 0.777 / 0.781, means of three training seeds)."""
-        enc = EncoderConfig(num_points=256, kind="pointnet", frame="gripper", local_points=128, in_features=2,
-                            mlp=(64, 128, 256), fc=(256,), context="principal")
+        2026: held-out instance 0.803 / 0.792 against 0.777 / 0.781, means of three training seeds); every
+        object point carries its local shape descriptors (``local_shape``, since 21 December 2026: held-out
+        instance same-grasp +0.02-0.03 over two training seeds, see the README)."""
+        enc = EncoderConfig(num_points=256, kind="pointnet", frame="gripper", local_points=128,
+                            in_features=2 + 6, mlp=(64, 128, 256), fc=(256,), context="principal",
+                            local_shape=True)  # in_features: the crop and kind flags, the 6 descriptors
         return GCNGraspConfig(encoder=enc, gcn_hidden=128, gcn_layers=2, fusion="film", augment="mild", lr=1e-3,
                               node_embed=64, transfer="graph+text", support_features=True)
 

@@ -37,8 +37,10 @@ def test_a_batch_holds_each_items_own_encoding(setup, augment):
     pts = inputs.batch(items, seeds, augment)[0]
     enc = model.cfg.encoder
     for i, (it, sd) in enumerate(zip(items, seeds)):
+        shape = dict(shape=inputs.local_shape(it.obj), crop_shape=inputs.crop_shape(it.obj, it.grasp_id)) \
+            if enc.local_shape else {}
         p = encode_for(enc, data.cloud(it.obj), data.grasp(it.obj, it.grasp_id), sd,
-                       crop=inputs.crop(it.obj, it.grasp_id), frame=inputs.frame(it.obj))  # as a trainer shares them
+                       crop=inputs.crop(it.obj, it.grasp_id), frame=inputs.frame(it.obj), **shape)  # as a trainer shares them
         if augment:
             p = augment_for(enc, p, AUGMENTATIONS[model.cfg.augment], sd + 1)
         f = grasp_features(model.cfg, data.cloud(it.obj), data.grasp(it.obj, it.grasp_id))  # what score() appends

@@ -44,7 +44,8 @@ def test_the_parents_inputs_with_each_points_part_role(setup, augment):
     R = len(ROLES)
     assert pts.shape[-1] == model.in_channels == base.shape[-1] + R
     assert torch.equal(pts[..., :3], base[..., :3]) and torch.equal(pts[..., 3 + R:], base[..., 3:])
-    roles, kind = pts[..., 3:3 + R], pts[..., 4 + R]
+    k = 2 + R + plain.cfg.encoder.in_features  # the kind flag (then the per-grasp features)
+    roles, kind = pts[..., 3:3 + R], pts[..., k]
     assert torch.equal(roles[kind == 2], torch.zeros_like(roles[kind == 2]))  # the gripper's points
     assert torch.equal(roles[kind != 2].sum(-1), torch.ones((kind != 2).sum().item()))  # one role each
     if augment:
@@ -55,10 +56,12 @@ def test_the_parents_inputs_with_each_points_part_role(setup, augment):
         pose = torch.as_tensor(data.grasp(it.obj, it.grasp_id))
         local = (cloud - pose[:3, 3]) @ pose[:3, :3]  # (N, 3) metres
         truth = torch.from_numpy(oracle.point_roles(data, it.obj))
-        crop = p[p[:, -1] == 1, :3].double() * scale
+        in_crop = p[:, k] == 1
+        crop = p[in_crop, :3].double() * scale
+        assert len(crop) == model.cfg.encoder.local_points
         nearest = torch.cdist(crop, local).argmin(dim=1)
         assert torch.allclose(local[nearest], crop, atol=1e-5)
-        assert torch.equal(r[p[:, -1] == 1], truth[nearest])
+        assert torch.equal(r[in_crop], truth[nearest])
 
 
 def test_point_roles_follow_the_generators_part_labels(tiny):
@@ -79,7 +82,9 @@ def test_an_oracle_run_is_recorded_and_kept_apart(tiny, tmp_path):
     assert 0.5 <= rows[0]["ceiling"]["within_task"] <= 1.0
     doc = json.loads((tmp_path / "o" / "fold0" / "metrics.json").read_text())
     assert doc["inputs"] == "grasp.experiments.oracle.PartInputs"
-    assert doc["model_config"]["encoder"]["in_features"] == 2 + len(ROLES)
+    from grasp.model.config import preset
+
+    assert doc["model_config"]["encoder"]["in_features"] == preset("fast").encoder.in_features + len(ROLES)
     again = oracle.oracle_runs(str(tiny), "instance", [0], tmp_path / "o", **short)  # kept, not retrained
     assert again == rows
     assert (tmp_path / "o" / "fold0" / "inputs.txt").read_text().strip() == doc["inputs"]

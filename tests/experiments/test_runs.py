@@ -159,18 +159,22 @@ def test_a_record_written_before_the_moving_average_was_trained_without_it():
     assert RunConfig().ema == 0.98 and RunConfig().min_epochs == 5
 
 
-def test_a_record_written_before_the_support_features_builds_the_model_it_trained():
+@pytest.mark.parametrize("field", ["support_features", "local_shape"])
+def test_a_record_written_before_a_preset_option_builds_the_model_it_trained(field):
     from grasp.experiments.checkpoint import build
     from kg.adjacency import adjacency
     import kg
 
     doc = RunConfig().to_json()
-    assert doc["support_features"] is None  # written: None means the preset's (on in fast)
-    del doc["support_features"]
+    assert doc[field] is None  # written: None means the preset's (on in fast)
+    del doc[field]
     old = RunConfig.from_json(doc)
-    assert old.support_features is False and RunConfig.from_json(RunConfig().to_json()).support_features is None
+    assert getattr(old, field) is False and getattr(RunConfig.from_json(RunConfig().to_json()), field) is None
     adj = adjacency(kg.open(None).view("tasks+wordnet", 0.0), "tasks+wordnet", 0.0)
-    assert not build(old, adj)[1].support_features and build(RunConfig(), adj)[1].support_features
+    then, now = build(old, adj)[1], build(RunConfig(), adj)[1]
+    on = (lambda m: m.support_features) if field == "support_features" else (lambda m: m.encoder.local_shape)
+    assert not on(then) and on(now)
+    assert then.encoder.in_features + (6 if field == "local_shape" else 0) == now.encoder.in_features
 
 
 @pytest.mark.parametrize("flags, ema", [((), 0.98), (("--ema", "0.9"), 0.9), (("--no-ema",), None)])
@@ -186,8 +190,8 @@ def test_train_options_set_the_moving_average(mini, tmp_path, flags, ema):
     ((), "support_features", None),  # None: the preset's (fast: on)
     (("--support-features",), "support_features", True),
     (("--no-support-features",), "support_features", False),
-    ((), "local_shape", None),  # None: the preset's (fast: off)
-    (("--local-shape",), "local_shape", True),
+    ((), "local_shape", None),  # None: the preset's (fast: on)
+    (("--no-local-shape",), "local_shape", False),
     ((), "val_weights", "objects"),
     (("--val-weights", "even"), "val_weights", "even"),
     ((), "node_text", "label+gloss"),

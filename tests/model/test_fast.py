@@ -99,7 +99,8 @@ def test_context_frames_and_their_invariance_to_the_objects_yaw(cloud, grasps, c
 
     skewed = cloud.clone()
     skewed[:60, 0] += 0.15  # a long axis with a definite sign
-    enc = CFG.encoder.__class__(**{**CFG.encoder.__dict__, "context": context})
+    enc = CFG.encoder.__class__(**{**CFG.encoder.__dict__, "context": context,
+                                   "local_shape": False})  # the descriptors' thinning grid turns (test_local_shape)
     mean, axes = context_frame(skewed, context)
     assert torch.allclose(axes.T @ axes, torch.eye(3), atol=1e-5) and float(torch.linalg.det(axes)) == pytest.approx(1)
     if context == "upright":
@@ -122,7 +123,8 @@ def test_an_unknown_context_is_one_error(cloud):
 
 @pytest.mark.parametrize("context", ["principal", "gripper", "upright"])
 @pytest.mark.parametrize("n_local", [128, 0])
-def test_a_batch_of_several_objects_encodes_and_augments_as_each_grasp_alone(context, n_local):
+@pytest.mark.parametrize("with_shape", [False, True])
+def test_a_batch_of_several_objects_encodes_and_augments_as_each_grasp_alone(context, n_local, with_shape):
     """encode_gripper_batch / augment_gripper_batch (a trainer's batch) give the very bytes of the
     per-grasp functions, over clouds smaller and larger than the resampling."""
     from grasp.model.inputs import augment_gripper, augment_gripper_batch, context_frame, encode_gripper, \
@@ -139,11 +141,22 @@ def test_a_batch_of_several_objects_encodes_and_augments_as_each_grasp_alone(con
     frames = [context_frame(clouds[o], context) for o in which] if context != "gripper" else None
     crops = torch.cat([gripper_crop(clouds[o], poses[i:i + 1], n_local) for i, o in enumerate(which)]) if n_local \
         else None
+    shapes = [torch.rand(len(c), 6, generator=torch.Generator().manual_seed(len(c))) for c in clouds] if with_shape \
+        else None  # any per-point descriptors
+    crop_shapes = None
+    if with_shape and n_local:
+        from grasp.model.inputs import gripper_crop_index
+
+        crop_shapes = torch.cat([shapes[o][gripper_crop_index(clouds[o], poses[i:i + 1], n_local)]
+                                 for i, o in enumerate(which)])  # (5, n_local, 6)
     one = torch.cat([encode_gripper(clouds[o], poses[i], 256, n_local, 0.25, seeds[i],
                                     crops[i:i + 1] if n_local else None, context, frames[i] if frames else None,
-                                    checked=True) for i, o in enumerate(which)])
-    batch = encode_gripper_batch([clouds[o] for o in which], poses, seeds, 256, n_local, 0.25, crops, frames)
-    assert torch.equal(one, batch)
+                                    checked=True, shape=shapes[o] if shapes else None,
+                                    crop_shape=crop_shapes[i:i + 1] if crop_shapes is not None else None)
+                     for i, o in enumerate(which)])
+    batch = encode_gripper_batch([clouds[o] for o in which], poses, seeds, 256, n_local, 0.25, crops, frames,
+                                 [shapes[o] for o in which] if shapes else None, crop_shapes)
+    assert torch.equal(one, batch) and one.shape[-1] == 5 + (6 if with_shape else 0)
     for name in ("mild", "paper"):
         aug = AUGMENTATIONS[name]
         alone = torch.cat([augment_gripper(one[i:i + 1], aug, sd) for i, sd in enumerate(seeds)])

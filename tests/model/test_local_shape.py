@@ -54,7 +54,7 @@ def setup(tmp_path_factory):
     fold = splits.make_splits(data, "instance", 4, seed=0)[0]
     adj = build_graph(cfg, data, fold)[0]
     model, mcfg = build(cfg, adj)
-    plain, pcfg = build(RunConfig(split="instance", fold=0, data=str(release)), adj)
+    plain, pcfg = build(RunConfig(split="instance", fold=0, data=str(release), local_shape=False), adj)
     assert mcfg.encoder.local_shape and mcfg.encoder.in_features == pcfg.encoder.in_features + CHANNELS
     return data, model, plain, group_items(fold["train"])[:10]
 
