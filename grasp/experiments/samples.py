@@ -87,8 +87,9 @@ class Inputs:
             k = self.enc_cfg.local_points
 
             def crops():  # gripper_crop's values, from its indices
-                poses = self._poses(obj)
-                return (self.cloud(obj)[self._crop_index(obj)] - poses[:, None, :3, 3]) @ poses[:, :3, :3]  # (G, k, 3)
+                from grasp.model.inputs import crop_points
+
+                return crop_points(self.cloud(obj), self._poses(obj), self._crop_index(obj))  # (G, k, 3)
 
             for i, c in zip(ids, self.data.memo(("crops", obj, k), crops)):
                 self._crops[(obj, i)] = c.unsqueeze(0)

@@ -249,9 +249,16 @@ def gripper_crop(xyz: torch.Tensor, grasps: torch.Tensor, n_local: int, radius: 
     Shapes:
         xyz: (N, 3), grasps: (M, 4, 4) -> (M, n_local, 3)
     """
-    rot, trans = grasps[:, :3, :3].float(), grasps[:, :3, 3].float()
-    near = gripper_crop_index(xyz, grasps, n_local, radius, seed)  # (M, n_local)
-    return (xyz[near] - trans[:, None]) @ rot  # (M, n_local, 3)
+    return crop_points(xyz, grasps, gripper_crop_index(xyz, grasps, n_local, radius, seed))
+
+
+def crop_points(xyz: torch.Tensor, grasps: torch.Tensor, near: torch.Tensor) -> torch.Tensor:
+    """The cloud points ``near`` (:func:`gripper_crop_index`) in their grasp's frame, metres.
+
+    Shapes:
+        xyz: (N, 3), grasps: (M, 4, 4), near: (M, k) -> (M, k, 3)
+    """
+    return (xyz[near] - grasps[:, None, :3, 3].float()) @ grasps[:, :3, :3].float()
 
 
 def gripper_crop_index(xyz: torch.Tensor, grasps: torch.Tensor, n_local: int, radius: float = CROP_RADIUS,
@@ -374,7 +381,7 @@ def encode_gripper(cloud, grasps, n_points: int = 256, n_local: int = 128, scale
         ctx = (glob.unsqueeze(0) - grasps[:, None, :3, 3]) @ grasps[:, :3, :3]  # (M, n_g, 3) gripper frame
     if n_local and crop is None:
         near = gripper_crop_index(xyz, grasps, n_local)  # (M, n_local)
-        crop = (xyz[near] - grasps[:, None, :3, 3].float()) @ grasps[:, :3, :3].float()  # as gripper_crop
+        crop = crop_points(xyz, grasps, near)  # (M, n_local, 3), as gripper_crop
         if shape is not None:
             crop_shape = shape.to(xyz.dtype)[near]  # (M, n_local, F)
     if shape is not None and n_local and crop_shape is None:
