@@ -28,7 +28,7 @@ import torch
 
 from grasp.data.taskgrasp import TaskGraspData
 from grasp.experiments.errors import RunError
-from grasp.experiments.samples import GraspItem, Inputs
+from grasp.experiments.samples import GraspItem, Inputs, augmentation_seeds
 from grasp.objects.parts import ROLES
 
 MATCH_TOLERANCE = 1e-4  # metres: an encoded point maps back onto a cloud point at least this closely
@@ -105,7 +105,7 @@ class PartInputs(Inputs):
         roles = torch.stack([self.item_roles(it, p) for it, p in zip(items, plain)])  # (B, n, R)
         pts = plain
         if aug is not None:
-            pts = augment_gripper_batch(plain, aug, [sd + 1 for sd in seeds])  # as the parent augments
+            pts = augment_gripper_batch(plain, aug, augmentation_seeds(seeds))  # as the parent augments
             glob = plain[..., -1] == 0  # (B, n) context points, the only ones the dropout replaces
             first = glob.float().argmax(dim=1)  # (B,)
             rows = torch.arange(len(items))

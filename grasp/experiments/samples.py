@@ -42,6 +42,11 @@ def sample_seed(seed: int, epoch: int, index: int) -> int:
     return (seed * 1_000_003 + epoch * 7_919 + index) % (2**63 - 1)
 
 
+def augmentation_seeds(seeds: list[int]) -> list[int]:
+    """The seeds of a batch's augmentation, from its encoding seeds (:meth:`Inputs._encode_batch`)."""
+    return [sd + 1 for sd in seeds]
+
+
 class Inputs:
     """Encodes items of one dataset for one model (node indices resolved through the model)."""
 
@@ -182,7 +187,7 @@ class Inputs:
         e = self.enc_cfg
         poses = torch.as_tensor(np.stack([self.grasp(it.obj, it.grasp_id) for it in items]), dtype=torch.float32)
         clouds = [self.cloud(it.obj) for it in items]  # checked once by TaskGraspData.cloud
-        aug_seeds = [sd + 1 for sd in seeds]
+        aug_seeds = augmentation_seeds(seeds)
         if e.frame == "gripper":
             crops = torch.cat([self.crop(it.obj, it.grasp_id) for it in items]) if e.local_points else None
             frames = [self.frame(it.obj) for it in items] if e.context != "gripper" else None
