@@ -1,7 +1,7 @@
 """Speed of GCNGrasp on this machine (issue 6): throughput, share of peak, 50-grasp scoring, GCN batching,
-the `fast` recipe and the probe's features (issue 14/16).
+the `fast` recipe, torch.compile on it and the probe's features (issue 14/16).
 
-    .venv/bin/python bench/bench_model.py [--json out.json] [--quick]
+    .venv/bin/python bench/bench_model.py [--json out.json] [--quick] [--no-compile]
 
 Everything is a median of a few repeats; the dense fp32 GEMM peak is measured in the same run
 (interleaved) so shares stay meaningful on a machine shared with other jobs.  Encoder FLOPs are
@@ -225,9 +225,11 @@ def bench_gcn(adj: Adjacency, batches=(16, 64), reps: int = 3) -> list[dict]:
 
 
 def bench_fast(adj: Adjacency, b: int = 32, reps: int = 5) -> dict:
-    """The `fast` recipe (gripper-frame PointNet + FiLM): encoding, forward and training step of
-    ``b`` grasps, one thread (as runs train), and the probe's features of 50 grasps."""
-    from grasp.model.inputs import encode_for
+    """The `fast` recipe (gripper-frame PointNet + FiLM): the cloud's local shape descriptors, the
+    encoding of ``b`` grasps with them and the support features (what the model reads), forward and
+    training step, one thread (as runs train), and the probe's features of 50 grasps."""
+    from grasp.model.base import model_inputs
+    from grasp.model.local_shape import local_shape
     from grasp.model.probe import object_features
 
     cfg = GCNGraspConfig.fast()
@@ -245,8 +247,9 @@ def bench_fast(adj: Adjacency, b: int = 32, reps: int = 5) -> dict:
     before = torch.get_num_threads()
     torch.set_num_threads(1)
     try:
-        enc_ms = best_and_median(lambda: [encode_for(cfg.encoder, cloud, g[i:i + 1], seed=i) for i in range(b)], reps)
-        pts = encode_for(cfg.encoder, cloud, g, seed=0)
+        shape_ms = best_and_median(lambda: local_shape(cloud), reps)  # once per cloud (a trainer caches it)
+        enc_ms = best_and_median(lambda: model_inputs(cfg, cloud, g, seed=0), reps)  # the b grasps at once, as tog infer
+        pts = model_inputs(cfg, cloud, g, seed=0)  # (b, n, C): the encoder's points and the support features
         model.eval()
         with torch.inference_mode():
             fwd_ms = best_and_median(lambda: model(pts, t, c), reps)
@@ -264,15 +267,81 @@ def bench_fast(adj: Adjacency, b: int = 32, reps: int = 5) -> dict:
     finally:
         torch.set_num_threads(before)
     feat_ms = best_and_median(lambda: object_features(cloud.numpy(), grasps[:1].repeat(50, 0)), reps)
-    return {"preset": "fast", "batch": b, "threads": 1, "encode_batch_ms": enc_ms, "forward_ms": fwd_ms,
+    return {"preset": "fast", "batch": b, "threads": 1, "local_shape_6000_points_ms": shape_ms,
+            "encode_batch_ms": enc_ms, "forward_ms": fwd_ms,
             "train_step_ms": step_ms, "train_grasps_per_s_median": b / (step_ms[1] / 1e3),
             "probe_features_50_grasps_ms": feat_ms}
+
+
+def bench_compile(adj: Adjacency, b: int = 32, reps: int = 7) -> dict:
+    """``torch.compile`` (inductor) on the `fast` recipe's training step, one thread as runs train:
+    the encoder compiled, and the whole model, each against an eager copy with the same weights
+    and inputs, repeats alternating so that a neighbour's load hits both alike. ``compile_s`` is
+    the first step's time (tracing and code generation) less an eager step."""
+    from grasp.model.base import model_inputs
+
+    cfg = GCNGraspConfig.fast()
+    rng = np.random.default_rng(0)
+    cloud = torch.as_tensor(rng.normal(size=(6000, 3)) * [0.08, 0.03, 0.03], dtype=torch.float32)
+    grasps = np.tile(np.eye(4), (b, 1, 1))
+    grasps[:, :3, 3] = rng.normal(size=(b, 3)) * 0.03
+    pts = model_inputs(cfg, cloud, torch.as_tensor(grasps, dtype=torch.float32), seed=0)  # (b, n, C)
+    tasks = [adj.index(x) for x in adj.nodes_of_type("task")]
+    classes = [adj.index(x) for x in adj.nodes_of_type("class")]
+    t = torch.tensor([tasks[i % len(tasks)] for i in range(b)])
+    c = torch.tensor([classes[i % len(classes)] for i in range(b)])
+    labels = (torch.arange(b) % 2).float()
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    out = {"preset": "fast", "batch": b, "threads": 1, "torch": torch.__version__}
+    try:
+        for what in ("encoder", "model"):
+            torch.manual_seed(0)
+            emb = torch.randn(adj.num_nodes, 384)
+            models = {k: GCNGrasp(cfg, adj, emb) for k in ("eager", "compiled")}
+            models["compiled"].load_state_dict(models["eager"].state_dict())
+            if what == "encoder":
+                models["compiled"].encoder = torch.compile(models["compiled"].encoder, dynamic=False)
+            else:
+                models["compiled"] = torch.compile(models["compiled"], dynamic=False)
+            steps = {}
+            for k, m in models.items():
+                m.train()
+                opt = m.optimizer()
+
+                def step(m=m, opt=opt):
+                    loss = m.loss(m(pts, t, c), labels)
+                    opt.zero_grad(set_to_none=True)
+                    loss.backward()
+                    opt.step()
+
+                steps[k] = step
+            first = {}
+            for k in ("eager", "compiled"):
+                t0 = time.perf_counter()
+                steps[k]()
+                first[k] = time.perf_counter() - t0
+            ms = {"eager": [], "compiled": []}
+            for _ in range(reps):
+                for k in ("eager", "compiled"):
+                    t0 = time.perf_counter()
+                    steps[k]()
+                    ms[k].append((time.perf_counter() - t0) * 1e3)
+            med = {k: statistics.median(v) for k, v in ms.items()}
+            out[what] = {"eager_step_ms": (min(ms["eager"]), med["eager"]),
+                         "compiled_step_ms": (min(ms["compiled"]), med["compiled"]),
+                         "compiled_over_eager_median": med["compiled"] / med["eager"],
+                         "compile_s": first["compiled"] - med["eager"] / 1e3}
+    finally:
+        torch.set_num_threads(before)
+    return out
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", type=Path, help="also write the figures here")
     ap.add_argument("--quick", action="store_true", help="CPU preset and GCN only (about 20 s)")
+    ap.add_argument("--no-compile", action="store_true", help="skip torch.compile of the fast recipe (about 1-2 min)")
     args = ap.parse_args()
     t0 = time.time()
     adj = graph()
@@ -288,6 +357,8 @@ def main() -> None:
     res["gcn"] = bench_gcn(synthetic_graph())
     res["cpu_preset"] = bench_preset("cpu", GCNGraspConfig.cpu(), adj, b_fwd=16, b_train=16, reps=3)
     res["fast_preset"] = bench_fast(adj)
+    if not args.no_compile:
+        res["fast_compiled"] = bench_compile(adj)
     if not args.quick:
         res["paper_preset"] = bench_preset("paper", GCNGraspConfig.paper(), adj, b_fwd=4, b_train=4, reps=2)
     res["load_average_end"] = os.getloadavg()
