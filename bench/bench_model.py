@@ -317,10 +317,14 @@ def bench_compile(adj: Adjacency, b: int = 32, reps: int = 7) -> dict:
 
                 steps[k] = step
             first = {}
-            for k in ("eager", "compiled"):
-                t0 = time.perf_counter()
-                steps[k]()
-                first[k] = time.perf_counter() - t0
+            try:
+                for k in ("eager", "compiled"):
+                    t0 = time.perf_counter()
+                    steps[k]()
+                    first[k] = time.perf_counter() - t0
+            except Exception as exc:  # inductor needs a C++ compiler, which a bare machine may lack
+                out[what] = {"error": f"{type(exc).__name__}: {str(exc).strip().splitlines()[0] if str(exc).strip() else ''}"}
+                continue
             ms = {"eager": [], "compiled": []}
             for _ in range(reps):
                 for k in ("eager", "compiled"):
