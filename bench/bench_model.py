@@ -224,6 +224,21 @@ def bench_gcn(adj: Adjacency, batches=(16, 64), reps: int = 3) -> list[dict]:
     return rows
 
 
+def _fast_case(adj: Adjacency, b: int):
+    """The `fast` recipe's configuration and a synthetic case of ``b`` grasps on one elongated
+    6000-point cloud: ``(cfg, cloud (6000, 3), grasps (b, 4, 4) float64, task_idx (b,), class_idx (b,))``."""
+    cfg = GCNGraspConfig.fast()
+    rng = np.random.default_rng(0)
+    cloud = torch.as_tensor(rng.normal(size=(6000, 3)) * [0.08, 0.03, 0.03], dtype=torch.float32)
+    grasps = np.tile(np.eye(4), (b, 1, 1))
+    grasps[:, :3, 3] = rng.normal(size=(b, 3)) * 0.03
+    tasks = [adj.index(x) for x in adj.nodes_of_type("task")]
+    classes = [adj.index(x) for x in adj.nodes_of_type("class")]
+    t = torch.tensor([tasks[i % len(tasks)] for i in range(b)])
+    c = torch.tensor([classes[i % len(classes)] for i in range(b)])
+    return cfg, cloud, grasps, t, c
+
+
 def bench_fast(adj: Adjacency, b: int = 32, reps: int = 5) -> dict:
     """The `fast` recipe (gripper-frame PointNet + FiLM): the cloud's local shape descriptors, the
     encoding of ``b`` grasps with them and the support features (what the model reads), forward and
@@ -232,18 +247,10 @@ def bench_fast(adj: Adjacency, b: int = 32, reps: int = 5) -> dict:
     from grasp.model.local_shape import local_shape
     from grasp.model.probe import object_features
 
-    cfg = GCNGraspConfig.fast()
+    cfg, cloud, grasps, t, c = _fast_case(adj, b)
+    g = torch.as_tensor(grasps, dtype=torch.float32)
     torch.manual_seed(0)
     model = GCNGrasp(cfg, adj, torch.randn(adj.num_nodes, 384))
-    rng = np.random.default_rng(0)
-    cloud = torch.as_tensor(rng.normal(size=(6000, 3)) * [0.08, 0.03, 0.03], dtype=torch.float32)
-    grasps = np.tile(np.eye(4), (b, 1, 1))
-    grasps[:, :3, 3] = rng.normal(size=(b, 3)) * 0.03
-    g = torch.as_tensor(grasps, dtype=torch.float32)
-    tasks = [adj.index(x) for x in adj.nodes_of_type("task")]
-    classes = [adj.index(x) for x in adj.nodes_of_type("class")]
-    t = torch.tensor([tasks[i % len(tasks)] for i in range(b)])
-    c = torch.tensor([classes[i % len(classes)] for i in range(b)])
     before = torch.get_num_threads()
     torch.set_num_threads(1)
     try:
@@ -280,16 +287,8 @@ def bench_compile(adj: Adjacency, b: int = 32, reps: int = 7) -> dict:
     the first step's time (tracing and code generation) less an eager step."""
     from grasp.model.base import model_inputs
 
-    cfg = GCNGraspConfig.fast()
-    rng = np.random.default_rng(0)
-    cloud = torch.as_tensor(rng.normal(size=(6000, 3)) * [0.08, 0.03, 0.03], dtype=torch.float32)
-    grasps = np.tile(np.eye(4), (b, 1, 1))
-    grasps[:, :3, 3] = rng.normal(size=(b, 3)) * 0.03
+    cfg, cloud, grasps, t, c = _fast_case(adj, b)
     pts = model_inputs(cfg, cloud, torch.as_tensor(grasps, dtype=torch.float32), seed=0)  # (b, n, C)
-    tasks = [adj.index(x) for x in adj.nodes_of_type("task")]
-    classes = [adj.index(x) for x in adj.nodes_of_type("class")]
-    t = torch.tensor([tasks[i % len(tasks)] for i in range(b)])
-    c = torch.tensor([classes[i % len(classes)] for i in range(b)])
     labels = (torch.arange(b) % 2).float()
     before = torch.get_num_threads()
     torch.set_num_threads(1)
@@ -344,7 +343,7 @@ def bench_compile(adj: Adjacency, b: int = 32, reps: int = 7) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", type=Path, help="also write the figures here")
-    ap.add_argument("--quick", action="store_true", help="CPU preset and GCN only (about 20 s)")
+    ap.add_argument("--quick", action="store_true", help="without the paper preset (about 30 s)")
     ap.add_argument("--no-compile", action="store_true", help="skip torch.compile of the fast recipe (about 1-2 min)")
     args = ap.parse_args()
     t0 = time.time()
