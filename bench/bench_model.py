@@ -255,7 +255,7 @@ def bench_fast(adj: Adjacency, b: int = 32, reps: int = 5) -> dict:
     torch.set_num_threads(1)
     try:
         shape_ms = best_and_median(lambda: local_shape(cloud), reps)  # once per cloud (a trainer caches it)
-        enc_ms = best_and_median(lambda: model_inputs(cfg, cloud, g, seed=0), reps)  # the b grasps at once, as tog infer
+        enc_ms = best_and_median(lambda: model_inputs(cfg, cloud, g, seed=0), reps)  # the b grasps in one call, as GraspModel.score
         pts = model_inputs(cfg, cloud, g, seed=0)  # (b, n, C): the encoder's points and the support features
         model.eval()
         with torch.inference_mode():
