@@ -6,7 +6,8 @@ import click
 from cli.common import emit_json, handle_errors
 from cli.options import (augment_option, data_option, fusion_option, json_option, kg_spec, min_score_option,
                          model_preset_option, patience_option, quiet_option, seed_option, variant_option)
-from grasp.experiments.config import SPLITS, STUDY_ABLATION_SPLITS, STUDY_SPLITS, STUDY_VARIANTS, NODE_TEXTS, VAL_WEIGHTS, RunConfig
+from grasp.experiments.config import (SPLITS, STUDY_ABLATION_SPLITS, STUDY_ENSEMBLE_SPLITS, STUDY_EPOCHS, STUDY_MEMBERS,
+                                      STUDY_SPLITS, STUDY_VARIANTS, NODE_TEXTS, VAL_WEIGHTS, RunConfig)
 from grasp.model.config import TRANSFERS
 from grasp.model.registry import MODELS, default_study
 
@@ -58,7 +59,8 @@ def run_options(f):
                      help="What the text model embeds per graph node: its label and WordNet gloss, or the label "
                           f"alone (default {RunConfig.node_text})."),
         click.option("--epochs", type=click.IntRange(0), default=None,
-                     help=f"Training epochs, the cap when early stopping (default {RunConfig.epochs})."),
+                     help=f"Training epochs, the cap when early stopping (default {RunConfig.epochs}; "
+                          f"{STUDY_EPOCHS} in a study)."),
         patience_option,
         click.option("--min-epochs", type=click.IntRange(1), default=None,
                      help=f"Early stopping never stops before this many epochs (default {RunConfig.min_epochs})."),
@@ -92,8 +94,9 @@ def run_options(f):
     return f
 
 
-def _run_config(ctx, **o):
-    base = RunConfig()
+def _run_config(ctx, base: RunConfig | None = None, **o):
+    """The RunConfig the shared options describe; options left out keep ``base``'s values."""
+    base = base or RunConfig()
     samples = None if o["all_samples"] else (o["train_samples"] or base.train_samples)
     return RunConfig(
         preset=o["preset"], seed=o["seed"], split_seed=o["split_seed"], epochs=o["epochs"] if o["epochs"] is not None else base.epochs,
@@ -114,16 +117,19 @@ def _run_config(ctx, **o):
 @click.option("--split", type=click.Choice(SPLITS), default=RunConfig.split, show_default=True)
 @click.option("--fold", type=click.IntRange(0, 3), default=0, show_default=True)
 @run_options
+@click.option("--members", type=click.IntRange(1), default=RunConfig.members, show_default=True,
+              help="Train a deep ensemble of this many models (seeds --seed, --seed + 1, ...; member k in "
+                   "OUT/members/k) and score with the mean of their logits.")
 @click.option("-o", "--out", type=click.Path(file_okay=False), required=True, help="Run folder.")
 @click.pass_context
 @handle_errors
-def train(ctx, model, variant, split, fold, out, **o):
+def train(ctx, model, variant, split, fold, members, out, **o):
     """Train one model on one fold and evaluate it (resumes a killed run)."""
     from dataclasses import replace
 
     from grasp.experiments.train import run
 
-    cfg = replace(_run_config(ctx, **o), model=model, variant=variant, split=split, fold=fold)
+    cfg = replace(_run_config(ctx, **o), model=model, variant=variant, split=split, fold=fold, members=members)
     doc = run(cfg, out, progress=not o["quiet"])
     if doc:
         _print_run(doc)
@@ -139,6 +145,9 @@ def _print_run(doc: dict) -> None:
     if "discrimination" in doc:
         click.echo(f"  AUC (95% CI over objects): {format_line(doc['discrimination'])}")
     tr = doc.get("train", {})
+    for m in tr.get("members", []):
+        click.echo(f"  member seed {m['seed']}: AUC within-task {m['within_task']:.3f}, same-grasp {m['same_grasp']:.3f}; "
+                   f"kept epoch {m['best_epoch']} of {m['epochs']}")
     if tr.get("curve"):
         click.echo(f"  early stopping: kept epoch {tr['best_epoch']} of {tr['epochs']} run "
                    f"(validation: " + ", ".join(f"{p['epoch']}: {p['score']:.3f}" for p in tr["curve"]) + ")")
@@ -175,19 +184,25 @@ def evaluate(run_dir, as_json):
 @click.option("--seeds", default=None, callback=lambda ctx, param, v: None if v is None else _numbers(v, "seed"),
               help="Seeds of every learned model, e.g. 0-2: each runs all folds once per seed and the tables "
                    "average over them (default: --seed alone; Random always averages 5).")
+@click.option("--members", type=click.IntRange(1), default=STUDY_MEMBERS, show_default=True,
+              help="GCNGrasp on the first graph variant of the --ensemble-splits runs as a deep ensemble of this "
+                   "many models (its member 0, the single model, keeps a row of its own; 1: no ensembles).")
+@click.option("--ensemble-splits", default=",".join(STUDY_ENSEMBLE_SPLITS), show_default=True, callback=_names,
+              help="Held-out settings on which GCNGrasp runs as an ensemble (see --members).")
 @run_options
 @click.option("-o", "--out", type=click.Path(file_okay=False), default="results", show_default=True)
 @click.option("--jobs", type=click.IntRange(1), default=None,
               help="Runs at once, each in its own process (default: up to 2, one per core). Results do not depend on it.")
 @click.pass_context
 @handle_errors
-def ablate(ctx, models, variants, splits, ablation_splits, folds, seeds, out, jobs, **o):
+def ablate(ctx, models, variants, splits, ablation_splits, folds, seeds, members, ensemble_splits, out, jobs, **o):
     """Run a study (models x graph variants x held-out settings x folds) and print the tables."""
     from grasp.experiments.report import write_report
     from grasp.experiments.study import StudyConfig, run_study
 
     study = StudyConfig(models=models, variants=variants, splits=splits, ablation_splits=ablation_splits,
-                        folds=folds, seeds=seeds or (), run=_run_config(ctx, **o))
+                        folds=folds, seeds=seeds or (), members=members, ensemble_splits=ensemble_splits,
+                        run=_run_config(ctx, RunConfig(epochs=STUDY_EPOCHS), **o))
     import os
 
     run_study(study, out, progress=not o["quiet"], jobs=jobs or min(2, os.cpu_count() or 1))

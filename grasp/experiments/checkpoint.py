@@ -24,12 +24,19 @@ CHECKPOINT = "checkpoint.pt"  # the file name inside a run folder
 def build(cfg: RunConfig, adj, seed: int | None = None, point_channels: int = 0):
     """``(model, model config)`` of a run on the graph ``adj``: the preset (with ``cfg.lr``), text
     (with ``cfg.augment`` / ``fusion`` / ``pose_features`` / ``support_features`` / ``local_shape`` when set), text
-    embeddings (of ``cfg.node_text``) for the models that take them, weights initialised from ``seed`` (default ``cfg.seed``).
+    embeddings (of ``cfg.node_text``) for the models that take them, weights initialised from ``seed`` (default ``cfg.seed``);
+    with ``cfg.members`` = K > 1 a :class:`~grasp.model.ensemble.Ensemble` of the K models of seeds ``seed .. seed + K - 1``.
     ``point_channels``: per-point input channels beyond the encoding's (:attr:`Inputs.point_channels`)."""
     from grasp.model import build_model, preset, text_embeddings
     from grasp.model.registry import get
 
     seed = cfg.seed if seed is None else seed
+    if cfg.members > 1:  # a deep ensemble: member k is the single model of seed + k
+        from grasp.model.ensemble import Ensemble
+
+        one = replace(cfg, members=1)
+        members = [build(one, adj, seed + k, point_channels) for k in range(cfg.members)]
+        return Ensemble([m for m, _ in members]), members[0][1]
     mcfg = preset(cfg.preset)
     if cfg.lr is not None:
         mcfg = mcfg.with_(lr=cfg.lr)

@@ -18,10 +18,16 @@ NODE_TEXTS = ("label+gloss", "label")  # RunConfig.node_text
 STUDY_VARIANTS = ("tasks+wordnet", "tasks", "wordnet")  # graph variants of GCNGrasp (the first: every model's)
 STUDY_SPLITS = ("instance", "task")  # held-out settings
 STUDY_ABLATION_SPLITS = ("task",)  # held-out settings on which GCNGrasp runs every variant (Table 3)
+STUDY_EPOCHS = 15  # the study's cap of epochs (RunConfig.epochs): on 21 December 2026 the held-out-instance runs
+#   capped at 15 scored as those capped at 30 (three seeds' fold means 0.842 / 0.825 against 0.839 / 0.824) and the
+#   held-out-task runs the same to the third decimal (their best epochs lay within 15), in 60 % of the time
+STUDY_MEMBERS = 3  # deep ensembles in the default study (StudyConfig.members): this many models each ...
+STUDY_ENSEMBLE_MODELS = ("gcngrasp",)  # ... of these models on the first graph variant ...
+STUDY_ENSEMBLE_SPLITS = ("instance",)  # ... on these held-out settings
 # fields added after runs were recorded, with the value a record without them was trained with
 _BEFORE = {"ema": None, "min_epochs": 1, "support_features": False, "val_weights": "even", "node_text": "label",
            "local_shape": False}
-_AFTER = {"split_seed": 0, "transfer": None}  # later fields, left out of to_json at these values
+_AFTER = {"split_seed": 0, "transfer": None, "members": 1}  # later fields, left out of to_json at these values
 #   (a field moves to _BEFORE when a preset's default changes: records without it keep what they trained with)
 _TYPES = {"str": (str,), "int": (int,), "float": (int, float), "bool": (bool,), "None": (type(None),)}
 
@@ -72,6 +78,9 @@ class RunConfig:
     #   the same run with 5 went on to its 20th: 0.739 / 0.801)
     min_epochs: int = 5  # early stopping never stops before this many epochs (the moving average of the weights
     #   lags the first epochs' progress: with 1, runs stopped after 3 epochs, the first kept)
+    members: int = 1  # a deep ensemble (grasp.model.ensemble) of this many models, member k trained as a run of its
+    #   own with seed + k (in members/<k>/ of the run folder; member 0 is the single model) and scored by the mean
+    #   of their logits; trainable models only
     val_weights: str = "objects"  # how early stopping's score weighs its two validation AUCs: "objects" (each by
     #   the number of objects that have groups of its kind, the unit the bootstrap resamples; on held-out task a
     #   fold's 5-6 validation tasks give same-grasp groups on 5-24 objects against within-task groups on 40-57)
@@ -114,6 +123,10 @@ class RunConfig:
             raise RunError(f"transfer must be one of {', '.join(TRANSFERS)}, for gcngrasp only; got {self.transfer!r}")
         if self.val_grasps is not None and self.val_grasps < 1:
             raise RunError(f"val_grasps must be >= 1, got {self.val_grasps}")
+        if self.members < 1:
+            raise RunError(f"members must be >= 1, got {self.members}")
+        if self.members > 1 and not (MODELS[self.model].trainable and MODELS[self.model].network):
+            raise RunError(f"members: an ensemble is of trained networks; {self.model} has nothing to train")
         if self.min_epochs < 1:
             raise RunError(f"min_epochs must be >= 1, got {self.min_epochs}")
         if self.node_text not in NODE_TEXTS:
@@ -159,7 +172,8 @@ class RunConfig:
         """A folder name that says what the run is."""
         v = self.variant.replace("+", "-")
         k = f"__k{self.split_seed}" if self.split_seed else ""
-        return f"{self.model}__{v}__{self.split}{k}__fold{self.fold}__s{self.seed}"
+        x = f"__x{self.members}" if self.members > 1 else ""
+        return f"{self.model}{x}__{v}__{self.split}{k}__fold{self.fold}__s{self.seed}"
 
 
 def read_json(path: str | Path):

@@ -57,28 +57,41 @@ def table2(results: list[dict]) -> list[dict]:
     rows = []
     for split in SPLIT_NAMES:
         for model in table_order():
-            r = next((x for x in results if x["model"] == model and x["split"] == split and
-                      (not _ablated(model) or x["variant"] == dv)), None)
-            if r is None:
-                continue
-            row = {"setting": split, "model": MODELS[model].title}
-            for level in LEVELS:
-                row[level] = r[level]["mAP"]
-                row[f"{level}_spread"] = r[level]["spread_seeds"] if _seed_averaged(model) else r[level]["spread_folds"]
-            for m in METRICS:
-                d = r.get("discrimination", {}).get(m)
-                row[m] = d["auc"] if d else None
-                row[f"{m}_ci"] = d["ci"] if d else None
-                row[f"{m}_spread"] = d["spread_folds"] if d else None
-            row["paper"] = PAPER_TABLE2.get(split, {}).get(model, (None, None, None))
-            rows.append(row)
+            entries = sorted((x for x in results if x["model"] == model and x["split"] == split and
+                              (not _ablated(model) or x["variant"] == dv)), key=lambda x: x.get("members", 1))
+            for r in entries:
+                rows.append(_table2_row(r, split, model))
     return rows
+
+
+def _members(r: dict) -> int:
+    return r.get("members", 1)
+
+
+def title(model: str, members: int = 1) -> str:
+    """A model's name in the tables: ``GCNGrasp``, or ``GCNGrasp, ensemble of 3`` for a deep ensemble."""
+    return MODELS[model].title + (f", ensemble of {members}" if members > 1 else "")
+
+
+def _table2_row(r: dict, split: str, model: str) -> dict:
+    row = {"setting": split, "model": title(model, _members(r)), "members": _members(r)}
+    for level in LEVELS:
+        row[level] = r[level]["mAP"]
+        row[f"{level}_spread"] = r[level]["spread_seeds"] if _seed_averaged(model) else r[level]["spread_folds"]
+    for m in METRICS:
+        d = r.get("discrimination", {}).get(m)
+        row[m] = d["auc"] if d else None
+        row[f"{m}_ci"] = d["ci"] if d else None
+        row[f"{m}_spread"] = d["spread_folds"] if d else None
+    row["paper"] = PAPER_TABLE2.get(split, {}).get(model, (None, None, None)) if _members(r) == 1 \
+        else (None, None, None)
+    return row
 
 
 def table3(results: list[dict]) -> list[dict]:
     rows = []
     for r in results:
-        if not _ablated(r["model"]):
+        if not _ablated(r["model"]) or _members(r) > 1:  # the variants are compared as single models
             continue
         row = next((x for x in rows if x["variant"] == r["variant"]), None)
         if row is None:
@@ -195,7 +208,8 @@ def bar_chart(results: list[dict], level: str, out: Path, split: str | None = No
 
     dv = _default_variant(results)
     split = split or ("task" if any(r["split"] == "task" for r in results) else results[0]["split"])
-    model = next((r for r in results if _ablated(r["model"]) and r["variant"] == dv and r["split"] == split), None)
+    model = next((r for r in results if _ablated(r["model"]) and r["variant"] == dv and r["split"] == split
+                  and _members(r) == 1), None)
     rand = next((r for r in results if _seed_averaged(r["model"]) and r["split"] == split), None)
     if model is None:
         return None

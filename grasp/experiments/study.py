@@ -11,10 +11,11 @@ from pathlib import Path
 import numpy as np
 
 from grasp.experiments import discrimination
-from grasp.experiments.config import CONFIG, STUDY_ABLATION_SPLITS, STUDY_SPLITS, STUDY_VARIANTS, RunConfig, read_json
+from grasp.experiments.config import (CONFIG, STUDY_ABLATION_SPLITS, STUDY_ENSEMBLE_MODELS, STUDY_ENSEMBLE_SPLITS,
+                                      STUDY_EPOCHS, STUDY_MEMBERS, STUDY_SPLITS, STUDY_VARIANTS, RunConfig, read_json)
 from grasp.experiments.errors import RunError
 from grasp.experiments.metrics import LEVELS, summary
-from grasp.experiments.train import read_predictions, run, write_json
+from grasp.experiments.train import MEMBERS, read_predictions, run, write_json
 from grasp.model.registry import default_study
 from grasp.model.registry import get as model_info
 
@@ -35,7 +36,13 @@ class StudyConfig:
     # seeds of every learned model's runs, each a full set of folds; the tables average over them
     # (empty: run.seed alone). Random always runs RANDOM_SEEDS seeds.
     seeds: tuple[int, ...] = ()
-    run: RunConfig = field(default_factory=RunConfig)  # everything else of each run
+    # deep ensembles (RunConfig.members): each of ensemble_models on the first graph variant and the
+    # ensemble_splits runs as an ensemble of this many models; the tables give it a row of its own beside
+    # its member 0, which is the single model (1: no ensembles)
+    members: int = STUDY_MEMBERS
+    ensemble_models: tuple[str, ...] = STUDY_ENSEMBLE_MODELS
+    ensemble_splits: tuple[str, ...] = STUDY_ENSEMBLE_SPLITS
+    run: RunConfig = field(default_factory=lambda: RunConfig(epochs=STUDY_EPOCHS))  # everything else of each run
 
     def plan(self) -> list[RunConfig]:
         runs = []
@@ -46,11 +53,13 @@ class StudyConfig:
                 variants = self.variants if ablated else self.variants[:1]
                 seeds = range(RANDOM_SEEDS) if info.seed_averaged else (self.seeds or (self.run.seed,))
                 for variant in variants:
+                    ensemble = (info.name in self.ensemble_models and split in self.ensemble_splits
+                                and variant == self.variants[0] and info.trainable and info.network)
                     for fold in self.folds:
                         for seed in seeds:
                             runs.append(replace(self.run, model=info.name, variant=variant, split=split, fold=fold,
-                                                seed=seed, transfer=self.run.transfer if info.name == "gcngrasp" else None
-                                                ).validate())
+                                                seed=seed, transfer=self.run.transfer if info.name == "gcngrasp" else None,
+                                                members=self.members if ensemble else 1).validate())
         return runs
 
     def to_json(self) -> dict:
@@ -122,16 +131,29 @@ def _run_in_worker(cfg: RunConfig, out: str, data_dir: str | None) -> str:
     return cfg.name
 
 
+def _finished_runs(out: Path) -> list[Path]:
+    """The ``metrics.json`` of every finished run of a study folder, and of member 0 of each ensemble
+    (the single model of that configuration: a row of its own unless the study ran that one itself)."""
+    top = sorted((out / "runs").glob("*/metrics.json"))
+    names = {p.parent.name for p in top}
+    firsts = []
+    for p in top:
+        first = p.parent / MEMBERS / "0" / "metrics.json"
+        if first.is_file() and RunConfig.from_json(read_json(first)["config"]).name not in names:
+            firsts.append(first)
+    return top + firsts
+
+
 def aggregate(out: str | Path) -> dict:
-    """Pool each (model, variant, split) over folds; Random: mean over seeds. Mean and spread."""
+    """Pool each (model, members, variant, split) over folds; Random: mean over seeds. Mean and spread."""
     out = Path(out)
     groups: dict[tuple, dict[int, list]] = {}
     meta: dict[tuple, dict] = {}
     split_seeds: dict[tuple, set] = {}
-    for mpath in sorted((out / "runs").glob("*/metrics.json")):
+    for mpath in _finished_runs(out):
         doc = read_json(mpath)
         c = RunConfig.from_json(doc["config"])
-        key = (c.model, c.variant, c.split)
+        key = (c.model, c.members, c.variant, c.split)
         split_seeds.setdefault(key, set()).add(c.split_seed)
         if len(split_seeds[key]) > 1:
             raise RunError(f"{out / 'runs'} holds {c.model} runs of {c.split} with split seeds "
@@ -141,7 +163,7 @@ def aggregate(out: str | Path) -> dict:
                               "heldout_edges": doc["graph"]["heldout_edges"], "data": doc["data"],
                               "git_commit": doc["code"]["git_commit"]})
     rows = []
-    for (model, variant, split), by_seed in sorted(groups.items()):
+    for (model, members, variant, split), by_seed in sorted(groups.items()):
         pooled, per_fold, disc, disc_folds = [], [], [], []
         folds_seen = set()
         for seed, runs in sorted(by_seed.items()):
@@ -152,9 +174,9 @@ def aggregate(out: str | Path) -> dict:
             disc_folds += [discrimination.discrimination(rows, n_boot=0) for rows in run_rows]
             per_fold += [d["metrics"] for _, _, d in runs]
             folds_seen |= {f for f, _, _ in runs}
-        entry = {"model": model, "variant": variant, "split": split, "folds": sorted(folds_seen),
-                 "seeds": sorted(by_seed), "split_seed": min(split_seeds[(model, variant, split)]),
-                 **meta[(model, variant, split)]}
+        key = (model, members, variant, split)
+        entry = {"model": model, "members": members, "variant": variant, "split": split, "folds": sorted(folds_seen),
+                 "seeds": sorted(by_seed), "split_seed": min(split_seeds[key]), **meta[key]}
         for level in LEVELS:
             vals = [s["mAP"][level]["mAP"] for s in pooled]
             fold_vals = [m[level]["mAP"] for m in per_fold]

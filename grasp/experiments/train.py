@@ -121,8 +121,6 @@ def run(cfg: RunConfig, out: str | Path, *, progress: bool = True, data: TaskGra
     encoder inputs (a subclass of :class:`Inputs` adds per-point channels: the part oracle of
     :mod:`grasp.experiments.oracle`): its name is written beside the configuration (``inputs.txt``;
     none for the default) and a folder holding a run of other inputs is refused."""
-    from grasp.data import procedural, splits
-
     cfg.validate()
     out = Path(out)
     keep_freed_memory()  # each step reuses the last one's memory instead of page-faulting afresh (grasp.heap)
@@ -138,75 +136,116 @@ def run(cfg: RunConfig, out: str | Path, *, progress: bool = True, data: TaskGra
     # that two runs agree byte for byte)
     torch.utils.deterministic.fill_uninitialized_memory = False
     try:
-        out.mkdir(parents=True, exist_ok=True)
-        cfg_path, marker, name = out / CONFIG, out / INPUTS, _inputs_name(inputs_class)
-        if cfg_path.is_file():
-            old = RunConfig.read(out)
-            if old != cfg:
-                raise RunError(f"{out} holds a different run ({old.name}); use another folder")
-            held = marker.read_text(encoding="utf-8").strip() if marker.is_file() else None
-            if held != name:
-                raise RunError(f"{out} holds a run with other inputs ({held or 'the default'}); use another folder")
-        elif world.main:
-            if name:
-                atomic_write(marker, name + "\n")
-            write_json(cfg_path, cfg.to_json())
-        if (out / "metrics.json").is_file():
-            return read_json(out / "metrics.json")
-
-        data = data or procedural.ensure(cfg.data, progress=progress and world.main)
-        folds = splits.folds_of(data, cfg.split, cfg.split_seed, cfg.stage1_negatives)
-        fold = folds[cfg.fold]
-        adj, removed = build_graph(cfg, data, fold)
-        gone = missing_from_graph(adj, data, fold["train"] + fold["test"])
-        if gone:
-            raise RunError(f"graph variant {cfg.variant!r} lacks {', '.join(gone[:5])} (needed by the data); "
-                           "add them with `tog kg add-class` / `add-task`")
-        train = fold["train"]
-        t0 = time.time()
-        epochs_done, curve = 0, []
-        if not model_info(cfg.model).network:  # the geometry probe: features + gradient boosting
-            if not world.main:
-                return {}
-            rows, mcfg = _probe(cfg, data, fold)
-            epochs_done = 1
-            train_s = time.time() - t0
-        else:
-            model, mcfg = build(cfg, adj, point_channels=inputs_class.point_channels)
-            model.to(world.device)
-            inputs = inputs_class(data, model)
-            if model_info(cfg.model).trainable and cfg.epochs > 0:
-                epochs_done, curve = _train(cfg, model, inputs, train, out, world, progress,
-                                            validation_samples(data, fold, cfg.val_grasps))
-            train_s = time.time() - t0
-            if not world.main:
-                return {}
-            rows = evaluate(cfg, model, inputs, fold["test"], progress)
-        _write_predictions(out / "predictions.tsv", rows)
-        doc = {
-            "run": cfg.name, "config": cfg.to_json(),
-            "metrics": summary(rows)["mAP"],
-            "discrimination": discrimination(rows),
-            "train": {"samples_available": len(train), "epochs": epochs_done, "seconds": round(train_s, 1),
-                      "curve": curve, "best_epoch": _best_epoch(curve),
-                      "device": str(world.device), "processes": world.size},
-            "test": {"samples": len(rows), "positives": int(sum(r["label"] for r in rows))},
-            "graph": {"variant": adj.variant, "nodes": adj.num_nodes, "edges": adj.num_edges, "digest": adj.digest,
-                      "heldout_edges": cfg.heldout_edges, "used_for_edges_removed": removed, "kg": cfg.kg},
-            "data": dataset_identity(data),
-            "model_config": _jsonable(mcfg),
-            "code": {"git_commit": git_commit()}, "versions": versions(),
-        }
-        if _inputs_name(inputs_class):
-            doc["inputs"] = _inputs_name(inputs_class)
-        write_json(out / "metrics.json", doc)
-        hold.reached("run")
-        return doc
+        return _run(cfg, out, world, progress, data, inputs_class)
     finally:
         torch.set_num_threads(threads)
         torch.use_deterministic_algorithms(deterministic)
         torch.utils.deterministic.fill_uninitialized_memory = fill
         distributed.finish(world)
+
+
+def _run(cfg: RunConfig, out: Path, world, progress: bool, data: TaskGraspData | None,
+         inputs_class: type[Inputs], member: bool = False) -> dict:
+    """The body of :func:`run` in a process already set up (threads, determinism, process group);
+    ``member``: the run is a member of an ensemble run (its end is announced as such)."""
+    from grasp.data import procedural, splits
+
+    out.mkdir(parents=True, exist_ok=True)
+    cfg_path, marker, name = out / CONFIG, out / INPUTS, _inputs_name(inputs_class)
+    if cfg_path.is_file():
+        old = RunConfig.read(out)
+        if old != cfg:
+            raise RunError(f"{out} holds a different run ({old.name}); use another folder")
+        held = marker.read_text(encoding="utf-8").strip() if marker.is_file() else None
+        if held != name:
+            raise RunError(f"{out} holds a run with other inputs ({held or 'the default'}); use another folder")
+    elif world.main:
+        if name:
+            atomic_write(marker, name + "\n")
+        write_json(cfg_path, cfg.to_json())
+    if (out / "metrics.json").is_file():
+        return read_json(out / "metrics.json")
+
+    data = data or procedural.ensure(cfg.data, progress=progress and world.main)
+    folds = splits.folds_of(data, cfg.split, cfg.split_seed, cfg.stage1_negatives)
+    fold = folds[cfg.fold]
+    adj, removed = build_graph(cfg, data, fold)
+    gone = missing_from_graph(adj, data, fold["train"] + fold["test"])
+    if gone:
+        raise RunError(f"graph variant {cfg.variant!r} lacks {', '.join(gone[:5])} (needed by the data); "
+                       "add them with `tog kg add-class` / `add-task`")
+    train = fold["train"]
+    t0 = time.time()
+    epochs_done, curve, members = 0, [], None
+    if not model_info(cfg.model).network:  # the geometry probe: features + gradient boosting
+        if not world.main:
+            return {}
+        rows, mcfg = _probe(cfg, data, fold)
+        epochs_done = 1
+        train_s = time.time() - t0
+    else:
+        model, mcfg = build(cfg, adj, point_channels=inputs_class.point_channels)
+        model.to(world.device)
+        inputs = inputs_class(data, model)
+        if cfg.members > 1:
+            members = _train_members(cfg, model, out, world, progress, data, inputs_class)
+            epochs_done = sum(m["epochs"] for m in members)
+        elif model_info(cfg.model).trainable and cfg.epochs > 0:
+            epochs_done, curve = _train(cfg, model, inputs, train, out, world, progress,
+                                        validation_samples(data, fold, cfg.val_grasps))
+        train_s = time.time() - t0
+        if not world.main:
+            return {}
+        rows = evaluate(cfg, model, inputs, fold["test"], progress)
+    _write_predictions(out / "predictions.tsv", rows)
+    doc = {
+        "run": cfg.name, "config": cfg.to_json(),
+        "metrics": summary(rows)["mAP"],
+        "discrimination": discrimination(rows),
+        "train": {"samples_available": len(train), "epochs": epochs_done, "seconds": round(train_s, 1),
+                  "curve": curve, "best_epoch": _best_epoch(curve),
+                  "device": str(world.device), "processes": world.size},
+        "test": {"samples": len(rows), "positives": int(sum(r["label"] for r in rows))},
+        "graph": {"variant": adj.variant, "nodes": adj.num_nodes, "edges": adj.num_edges, "digest": adj.digest,
+                  "heldout_edges": cfg.heldout_edges, "used_for_edges_removed": removed, "kg": cfg.kg},
+        "data": dataset_identity(data),
+        "model_config": _jsonable(mcfg),
+        "code": {"git_commit": git_commit()}, "versions": versions(),
+    }
+    if members is not None:
+        doc["train"]["members"] = members
+    if _inputs_name(inputs_class):
+        doc["inputs"] = _inputs_name(inputs_class)
+    write_json(out / "metrics.json", doc)
+    hold.reached("member" if member else "run")
+    return doc
+
+
+MEMBERS = "members"  # in an ensemble's run folder: member k's run folder is members/<k>/
+
+
+def _train_members(cfg: RunConfig, model, out: Path, world, progress: bool, data: TaskGraspData,
+                   inputs_class: type[Inputs]) -> list[dict]:
+    """Train (or resume) each member of an ensemble run as a run of its own, seed ``cfg.seed + k``
+    in ``out/members/<k>/``, load its kept weights into ``model.members[k]`` and save the ensemble's
+    checkpoint; what each member's run recorded (seed, epochs, kept epoch, seconds, test AUCs)."""
+    from dataclasses import replace
+
+    docs = []
+    for k, member in enumerate(model.members):
+        mcfg = replace(cfg, members=1, seed=cfg.seed + k)
+        mdir = out / MEMBERS / str(k)
+        doc = _run(mcfg, mdir, world, progress, data, inputs_class, member=True)
+        if world.main:
+            member.load_state_dict(load_checkpoint(mdir / CHECKPOINT)["model"])
+            tr = doc["train"]
+            docs.append({"seed": mcfg.seed, "epochs": tr["epochs"], "best_epoch": tr["best_epoch"],
+                         "seconds": tr["seconds"], "curve": tr["curve"],
+                         **{m: doc["discrimination"][m]["auc"] for m in ("within_task", "same_grasp")}})
+    if world.main:
+        save_checkpoint(out / CHECKPOINT, {"model": model.state_dict(), "epoch": sum(d["epochs"] for d in docs),
+                                           "config": cfg.to_json(), "curve": [], "best": None})
+    return docs
 
 
 INPUTS = "inputs.txt"  # in a run folder: the encoder inputs' class when not the default

@@ -28,7 +28,7 @@ def mini(tmp_path_factory) -> Path:
 def small(mini, **kw) -> StudyConfig:
     run = RunConfig(preset="tiny", epochs=1, batch_size=8, train_samples=16, data=str(mini))
     base = dict(models=("gcngrasp", "sgn", "random"), variants=("tasks+wordnet", "wordnet"), splits=("instance",),
-                ablation_splits=("instance",), folds=(0, 1, 2, 3), run=run)
+                ablation_splits=("instance",), folds=(0, 1, 2, 3), members=1, run=run)
     base.update(kw)
     return StudyConfig(**base)
 
@@ -88,6 +88,30 @@ def test_a_study_over_seeds_averages_every_learned_model_over_them(mini, tmp_pat
     one = tmp_path / "one"  # one seed: the tables say what they always said
     run_study(small(mini, models=("gcngrasp", "random"), variants=("tasks+wordnet",), folds=(0,)), one, progress=False)
     assert "Mean over folds (Random: over 5 seeds), ± spread (std over folds;" in write_report(one)["markdown"]
+
+
+def test_an_ensemble_gets_a_row_beside_its_member_0_the_single_model(mini, tmp_path):
+    study = small(mini, models=("gcngrasp", "random"), variants=("tasks+wordnet", "wordnet"), folds=(0, 1), members=2,
+                  ensemble_splits=("instance",))
+    plan = study.plan()
+    assert sorted((r.variant, r.members) for r in plan if r.model == "gcngrasp") == \
+        [("tasks+wordnet", 2), ("tasks+wordnet", 2), ("wordnet", 1), ("wordnet", 1)]
+    assert all(r.members == 1 for r in plan if r.model == "random")
+    out = tmp_path / "study"
+    run_study(study, out, progress=False)
+    single = tmp_path / "single"  # the same study without ensembles
+    run_study(small(mini, models=("gcngrasp", "random"), variants=("tasks+wordnet", "wordnet"), folds=(0, 1)), single,
+              progress=False)
+    write_report(out), write_report(single)
+    t2 = {r["model"]: r for r in json.loads((out / "tables.json").read_text())["table2"]}
+    ref = {r["model"]: r for r in json.loads((single / "tables.json").read_text())["table2"]}
+    assert set(t2) == {"Random", "GCNGrasp", "GCNGrasp, ensemble of 2"} and set(ref) == {"Random", "GCNGrasp"}
+    assert t2["GCNGrasp"] == ref["GCNGrasp"]  # member 0 is the single model, byte for byte
+    assert t2["GCNGrasp, ensemble of 2"]["paper"] == [None, None, None]
+    assert t2["GCNGrasp, ensemble of 2"]["within_task"] != t2["GCNGrasp"]["within_task"]
+    t3 = json.loads((out / "tables.json").read_text())["table3"]
+    assert t3 == json.loads((single / "tables.json").read_text())["table3"]  # variants compared as single models
+    assert len(list(out.glob("runs/*/metrics.json"))) == 2 + 2 + 2 * RANDOM_SEEDS
 
 
 def test_ablate_refuses_a_bad_seed_list(tmp_path):
