@@ -4,7 +4,8 @@
 #  2. the default study: `tog ablate` builds the procedural TaskGrasp on first use, then on the
 #     held-out-instance and held-out-task settings (4 folds each) fits the geometry probe and
 #     trains SGN, SGN + word embedding and GCNGrasp (the `fast` recipe, early-stopped on
-#     validation AUC; GCNGrasp on 3 graph variants for held-out task), scores Random, and prints
+#     validation AUC, at most 15 epochs; GCNGrasp on 3 graph variants for held-out task and as
+#     an ensemble of 3 beside its single model on held-out instance), scores Random, and prints
 #     the paper's Table 2 and Table 3 layouts with the within-task and same-grasp AUCs
 set -euo pipefail
 cd "$(dirname "$0")/.."
