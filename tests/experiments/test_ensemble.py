@@ -5,8 +5,6 @@ from __future__ import annotations
 import json
 import math
 import subprocess
-import sys
-from pathlib import Path
 
 import pytest
 import torch
@@ -15,22 +13,8 @@ from grasp.experiments.checkpoint import load_checkpoint
 from grasp.experiments.config import RunConfig
 from grasp.experiments.errors import RunError
 from grasp.experiments.train import read_predictions, run
-from tests.data.conftest import write_miniature
+from tests.experiments.test_runs import TOG, ROOT, cfg, mini  # noqa: F401  (mini: the miniature data fixture)
 from tests.helpers import HeldJob
-
-ROOT = Path(__file__).resolve().parents[2]
-TOG = [sys.executable, "-m", "cli.main"]
-
-
-@pytest.fixture(scope="module")
-def mini(tmp_path_factory) -> Path:
-    return write_miniature(tmp_path_factory.mktemp("ens") / "release")
-
-
-def cfg(mini, **kw) -> RunConfig:
-    base = dict(preset="tiny", split="instance", fold=0, epochs=2, batch_size=8, train_samples=48, data=str(mini))
-    base.update(kw)
-    return RunConfig(**base)
 
 
 def _logit(p: float) -> float:
