@@ -7,7 +7,8 @@ from cli.common import emit_json, handle_errors
 from cli.options import (augment_option, data_option, fusion_option, json_option, kg_spec, min_score_option,
                          model_preset_option, patience_option, quiet_option, seed_option, variant_option)
 from grasp.experiments.config import (SPLITS, STUDY_ABLATION_SPLITS, STUDY_ENSEMBLE_SPLITS, STUDY_EPOCHS, STUDY_MEMBERS,
-                                      STUDY_SPLITS, STUDY_VARIANTS, NODE_TEXTS, VAL_WEIGHTS, RunConfig)
+                                      STUDY_SPLITS, STUDY_VARIANTS, NODE_TEXTS, PRECISIONS, VAL_WEIGHTS,
+                                      RunConfig)
 from grasp.model.config import TRANSFERS
 from grasp.model.registry import MODELS, default_study
 
@@ -67,6 +68,10 @@ def run_options(f):
         click.option("--val-weights", type=click.Choice(VAL_WEIGHTS), default=None,
                      help="How early stopping weighs the validation's within-task and same-grasp AUCs: by the objects "
                           f"behind each, or evenly (default {RunConfig.val_weights})."),
+        click.option("--precision", type=click.Choice(PRECISIONS), default=None,
+                     help="Arithmetic of the training steps: fp32, or bf16 (autocast; weights and scores stay fp32; "
+                          "fast where the CPU has AVX512-BF16 or AMX). Default fp32; in a study bf16 where the CPU "
+                          "has it natively."),
         click.option("--no-early-stopping", is_flag=True, help="Train every epoch and keep the last (no validation)."),
         click.option("--batch-size", type=click.IntRange(1), default=None, help="Global batch size (default 32)."),
         click.option("--train-samples", type=click.IntRange(1), default=None,
@@ -107,7 +112,7 @@ def _run_config(ctx, base: RunConfig | None = None, **o):
         local_shape=o["local_shape"], ema=None if o["no_ema"] else (o["ema"] or base.ema),
         patience=None if o["no_early_stopping"] else (o["patience"] or base.patience),
         min_epochs=o["min_epochs"] or base.min_epochs, val_weights=o["val_weights"] or base.val_weights,
-        node_text=o["node_text"] or base.node_text,
+        node_text=o["node_text"] or base.node_text, precision=o["precision"] or base.precision,
     )
 
 
@@ -198,11 +203,11 @@ def evaluate(run_dir, as_json):
 def ablate(ctx, models, variants, splits, ablation_splits, folds, seeds, members, ensemble_splits, out, jobs, **o):
     """Run a study (models x graph variants x held-out settings x folds) and print the tables."""
     from grasp.experiments.report import write_report
-    from grasp.experiments.study import StudyConfig, run_study
+    from grasp.experiments.study import StudyConfig, run_study, study_precision
 
     study = StudyConfig(models=models, variants=variants, splits=splits, ablation_splits=ablation_splits,
                         folds=folds, seeds=seeds or (), members=members, ensemble_splits=ensemble_splits,
-                        run=_run_config(ctx, RunConfig(epochs=STUDY_EPOCHS), **o))
+                        run=_run_config(ctx, RunConfig(epochs=STUDY_EPOCHS, precision=study_precision()), **o))
     import os
 
     run_study(study, out, progress=not o["quiet"], jobs=jobs or min(2, os.cpu_count() or 1))

@@ -14,6 +14,7 @@ SPLITS = ("instance", "class", "task", "grasp")  # held-out settings (grasp: eve
 HELDOUT_EDGES = ("all", "train")
 VAL_WEIGHTS = ("objects", "even")  # RunConfig.val_weights
 NODE_TEXTS = ("label+gloss", "label")  # RunConfig.node_text
+PRECISIONS = ("fp32", "bf16")  # RunConfig.precision
 # the default study (grasp.experiments.study.StudyConfig; here so that the CLI reads them without numpy)
 STUDY_VARIANTS = ("tasks+wordnet", "tasks", "wordnet")  # graph variants of GCNGrasp (the first: every model's)
 STUDY_SPLITS = ("instance", "task")  # held-out settings
@@ -27,7 +28,7 @@ STUDY_ENSEMBLE_SPLITS = ("instance",)  # ... on these held-out settings
 # fields added after runs were recorded, with the value a record without them was trained with
 _BEFORE = {"ema": None, "min_epochs": 1, "support_features": False, "val_weights": "even", "node_text": "label",
            "local_shape": False}
-_AFTER = {"split_seed": 0, "transfer": None, "members": 1}  # later fields, left out of to_json at these values
+_AFTER = {"split_seed": 0, "transfer": None, "members": 1, "precision": "fp32"}  # later fields, left out of to_json at these values
 #   (a field moves to _BEFORE when a preset's default changes: records without it keep what they trained with)
 _TYPES = {"str": (str,), "int": (int,), "float": (int, float), "bool": (bool,), "None": (type(None),)}
 
@@ -81,6 +82,9 @@ class RunConfig:
     members: int = 1  # a deep ensemble (grasp.model.ensemble) of this many models, member k trained as a run of its
     #   own with seed + k (in members/<k>/ of the run folder; member 0 is the single model) and scored by the mean
     #   of their logits; trainable models only
+    precision: str = "fp32"  # arithmetic of the training steps: "fp32" | "bf16" (forward and backward under
+    #   torch.autocast to bfloat16, weights, optimiser, moving average and every score in float32: 1.7x faster
+    #   a `fast` training step on a CPU with AVX512-BF16, slower where the CPU has none; see PRECISIONS)
     val_weights: str = "objects"  # how early stopping's score weighs its two validation AUCs: "objects" (each by
     #   the number of objects that have groups of its kind, the unit the bootstrap resamples; on held-out task a
     #   fold's 5-6 validation tasks give same-grasp groups on 5-24 objects against within-task groups on 40-57)
@@ -131,6 +135,8 @@ class RunConfig:
             raise RunError(f"min_epochs must be >= 1, got {self.min_epochs}")
         if self.node_text not in NODE_TEXTS:
             raise RunError(f"node_text must be one of {', '.join(NODE_TEXTS)}, not {self.node_text!r}")
+        if self.precision not in PRECISIONS:
+            raise RunError(f"precision must be one of {', '.join(PRECISIONS)}, not {self.precision!r}")
         if self.val_weights not in VAL_WEIGHTS:
             raise RunError(f"val_weights must be one of {', '.join(VAL_WEIGHTS)}, not {self.val_weights!r}")
         if self.patience is not None and self.patience < 1:

@@ -42,7 +42,8 @@ class StudyConfig:
     members: int = STUDY_MEMBERS
     ensemble_models: tuple[str, ...] = STUDY_ENSEMBLE_MODELS
     ensemble_splits: tuple[str, ...] = STUDY_ENSEMBLE_SPLITS
-    run: RunConfig = field(default_factory=lambda: RunConfig(epochs=STUDY_EPOCHS))  # everything else of each run
+    # everything else of each run (a study trains in bf16 where the CPU has it natively: study_precision)
+    run: RunConfig = field(default_factory=lambda: RunConfig(epochs=STUDY_EPOCHS, precision=study_precision()))
 
     def plan(self) -> list[RunConfig]:
         runs = []
@@ -59,6 +60,7 @@ class StudyConfig:
                         for seed in seeds:
                             runs.append(replace(self.run, model=info.name, variant=variant, split=split, fold=fold,
                                                 seed=seed, transfer=self.run.transfer if info.name == "gcngrasp" else None,
+                                                precision=self.run.precision if info.trainable and info.network else "fp32",
                                                 members=self.members if ensemble else 1).validate())
         return runs
 
@@ -66,6 +68,18 @@ class StudyConfig:
         d = asdict(self)
         d["run"] = self.run.to_json()
         return d
+
+
+def study_precision() -> str:
+    """The default study's :attr:`RunConfig.precision`: ``"bf16"`` where this machine's CPU does
+    bfloat16 matrix products natively (AVX512-BF16 or AMX: a `fast` training step 1.7x faster on
+    the 2-core AMD EPYC VM, see the README), else ``"fp32"`` (emulated bf16 is slower than fp32).
+    The runs' records say which one they were trained with."""
+    import torch
+
+    cpu = torch.cpu
+    native = any(getattr(cpu, f, lambda: False)() for f in ("_is_avx512_bf16_supported", "_is_amx_tile_supported"))
+    return "bf16" if native else "fp32"
 
 
 DEFAULT = StudyConfig()

@@ -367,9 +367,11 @@ def _train(cfg: RunConfig, model, inputs: Inputs, train_samples: list[Sample], o
             k = cfg.tasks_per_grasp or 10**9
             n_pairs = sum(min(len(train[i].tasks), k) for i in global_idx)  # of the whole global batch
             opt.zero_grad(set_to_none=True)
-            logits = trainable(pts, grp, t, c) if world.size > 1 else model.forward_grouped(pts, grp, t, c)
+            with torch.autocast(world.device.type, dtype=torch.bfloat16, enabled=cfg.precision == "bf16"):
+                logits = trainable(pts, grp, t, c) if world.size > 1 else model.forward_grouped(pts, grp, t, c)
             # mean over the pairs of the global batch; DDP averages over processes, hence * size
-            loss = torch.nn.functional.binary_cross_entropy_with_logits(logits, y, reduction="sum") * (world.size / n_pairs)
+            loss = torch.nn.functional.binary_cross_entropy_with_logits(logits.float(), y, reduction="sum") \
+                * (world.size / n_pairs)
             loss.backward()
             opt.step()
             if ema is not None:

@@ -160,6 +160,9 @@ class KnowledgeGCN(nn.Module):
 
     def forward(self, node_x: torch.Tensor, grasp_x: torch.Tensor, task_idx: torch.Tensor,
                 class_idx: torch.Tensor, all_nodes: bool = False) -> torch.Tensor:
+        if torch.is_autocast_enabled(grasp_x.device.type):  # bf16 training (RunConfig.precision): the graph part
+            with torch.autocast(grasp_x.device.type, enabled=False):  # stays float32 (index_put wants one dtype)
+                return self.forward(node_x.float(), grasp_x.float(), task_idx, class_idx, all_nodes)
         B = grasp_x.shape[0]
         rows = torch.arange(B, device=grasp_x.device)
         w0 = self.weights[0]  # (D+1, K)

@@ -196,6 +196,8 @@ def test_train_options_set_the_moving_average(mini, tmp_path, flags, ema):
     (("--val-weights", "even"), "val_weights", "even"),
     ((), "node_text", "label+gloss"),
     (("--node-text", "label"), "node_text", "label"),
+    ((), "precision", "fp32"),
+    (("--precision", "bf16"), "precision", "bf16"),
 ])
 def test_train_options_reach_the_run_record(mini, tmp_path, flags, field, value):
     out = tmp_path / "r"
