@@ -1,5 +1,5 @@
 """Speed of GCNGrasp on this machine (issue 6): throughput, share of peak, 50-grasp scoring, GCN batching,
-the `fast` recipe, torch.compile on it and the probe's features (issue 14/16).
+the `fast` recipe, torch.compile and bfloat16 training steps on it and the probe's features (issue 14/16).
 
     .venv/bin/python bench/bench_model.py [--json out.json] [--quick] [--no-compile]
 
@@ -340,6 +340,52 @@ def bench_compile(adj: Adjacency, b: int = 32, reps: int = 7) -> dict:
     return out
 
 
+def bench_bf16(adj: Adjacency, b: int = 32, reps: int = 15) -> dict:
+    """The `fast` recipe's training step in fp32 and under bfloat16 autocast (``RunConfig.precision``,
+    as ``grasp.experiments.train`` runs it: forward under autocast, the loss in fp32), two models
+    with the same weights, repeats alternating, one thread; ``native``: whether the CPU has
+    AVX512-BF16 or AMX (else bf16 is emulated)."""
+    from grasp.model.base import model_inputs
+    from grasp.experiments.study import study_precision
+
+    cfg, cloud, grasps, t, c = _fast_case(adj, b)
+    pts = model_inputs(cfg, cloud, torch.as_tensor(grasps, dtype=torch.float32), seed=0)  # (b, n, C)
+    labels = (torch.arange(b) % 2).float()
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        torch.manual_seed(0)
+        emb = torch.randn(adj.num_nodes, 384)
+        steps, ms = {}, {"fp32": [], "bf16": []}
+        for k in ms:
+            m = GCNGrasp(cfg, adj, emb)
+            m.train()
+            opt = m.optimizer()
+
+            def step(m=m, opt=opt, bf16=k == "bf16"):
+                with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
+                    logits = m(pts, t, c)
+                loss = m.loss(logits.float(), labels)
+                opt.zero_grad(set_to_none=True)
+                loss.backward()
+                opt.step()
+
+            steps[k] = step
+            for _ in range(3):  # warm-up (oneDNN picks its kernels on the first calls)
+                step()
+        for _ in range(reps):
+            for k, step in steps.items():
+                t0 = time.perf_counter()
+                step()
+                ms[k].append((time.perf_counter() - t0) * 1e3)
+    finally:
+        torch.set_num_threads(before)
+    med = {k: statistics.median(v) for k, v in ms.items()}
+    return {"preset": "fast", "batch": b, "threads": 1, "native": study_precision() == "bf16",
+            "fp32_step_ms": (min(ms["fp32"]), med["fp32"]), "bf16_step_ms": (min(ms["bf16"]), med["bf16"]),
+            "fp32_over_bf16_median": med["fp32"] / med["bf16"]}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", type=Path, help="also write the figures here")
@@ -360,6 +406,7 @@ def main() -> None:
     res["gcn"] = bench_gcn(synthetic_graph())
     res["cpu_preset"] = bench_preset("cpu", GCNGraspConfig.cpu(), adj, b_fwd=16, b_train=16, reps=3)
     res["fast_preset"] = bench_fast(adj)
+    res["fast_bf16"] = bench_bf16(adj)
     if not args.no_compile:
         res["fast_compiled"] = bench_compile(adj)
     if not args.quick:

@@ -21,3 +21,14 @@ def test_fast_case_feeds_the_fast_model_what_it_reads():
         best, median = res[key]
         assert 0 < best <= median
     assert res["train_grasps_per_s_median"] > 0
+
+
+def test_bf16_case_times_both_arithmetics_on_the_fast_model():
+    bench = load_script(ROOT / "bench" / "bench_model.py")
+    threads = torch.get_num_threads()
+    res = bench.bench_bf16(bench.graph(), b=4, reps=1)
+    assert torch.get_num_threads() == threads  # restored
+    for key in ("fp32_step_ms", "bf16_step_ms"):
+        best, median = res[key]
+        assert 0 < best <= median
+    assert res["fp32_over_bf16_median"] > 0 and isinstance(res["native"], bool)
