@@ -57,13 +57,15 @@ def resample(cloud: torch.Tensor, n: int, generator: torch.Generator) -> torch.T
     Shapes:
         cloud: (N, C) -> (n, C)
     """
-    m = cloud.shape[0]
+    return cloud[resample_index(cloud.shape[0], n, generator)]
+
+
+def resample_index(m: int, n: int, generator: torch.Generator) -> torch.Tensor:
+    """The rows :func:`resample` keeps of an ``(m, C)`` cloud (the same draws): ``(n,) long``."""
     if m >= n:
-        idx = torch.randperm(m, generator=generator)[:n]  # (n,)
-    else:
-        extra = torch.randint(0, m, (n - m,), generator=generator)  # (n - N,)
-        idx = torch.cat([torch.arange(m), extra])
-    return cloud[idx]
+        return torch.randperm(m, generator=generator)[:n]  # (n,)
+    extra = torch.randint(0, m, (n - m,), generator=generator)  # (n - m,)
+    return torch.cat([torch.arange(m), extra])
 
 
 def gripper_points(grasps: torch.Tensor) -> torch.Tensor:
@@ -414,10 +416,9 @@ def encode_gripper_batch(clouds: list[torch.Tensor], grasps: torch.Tensor, seeds
     if shapes is None:
         globs = [resample(c, n_points - n_local, make_generator(sd)) for c, sd in zip(clouds, seeds)]  # B x (n_g, 3)
     else:
-        both = [resample(torch.cat([c, f], dim=1), n_points - n_local, make_generator(sd))
-                for c, f, sd in zip(clouds, shapes, seeds)]  # B x (n_g, 3 + F)
-        globs = [b[:, :3] for b in both]
-        ctx_shape = torch.stack([b[:, 3:] for b in both])  # (B, n_g, F)
+        rows = [resample_index(len(c), n_points - n_local, make_generator(sd)) for c, sd in zip(clouds, seeds)]
+        globs = [c[r] for c, r in zip(clouds, rows)]  # B x (n_g, 3): resample's rows of the points ...
+        ctx_shape = torch.stack([f[r] for f, r in zip(shapes, rows)])  # (B, n_g, F) ... and of their descriptors
     if frames is not None:  # per grasp, the very products encode_gripper computes (a batched one rounds differently)
         ctx = torch.stack([torch.cat([(gl - mean) @ axes, (gripper_points(grasps[i:i + 1])[0] - mean) @ axes])
                            for i, (gl, (mean, axes)) in enumerate(zip(globs, frames))])  # (B, n_g + 7, 3)

@@ -40,12 +40,14 @@ def local_shape(xyz) -> torch.Tensor:
         return torch.zeros(0, CHANNELS)
     thin = np.asarray(o3d.geometry.PointCloud(o3d.utility.Vector3dVector(p)).voxel_down_sample(VOXEL).points)
     tree = cKDTree(thin)
+    k_max = min(max(SCALES), len(thin))
+    nearest_k = tree.query(thin, k=k_max)[1].reshape(len(thin), k_max)  # (T, k_max), nearest first
     out = []
     for k in SCALES:
         k = min(k, len(thin))
-        idx = tree.query(thin, k=k)[1].reshape(len(thin), k)  # (T, k)
-        nb = thin[idx] - thin[idx].mean(axis=1, keepdims=True)  # (T, k, 3)
-        cov = np.einsum("tki,tkj->tij", nb, nb) / k  # (T, 3, 3)
+        g = thin[nearest_k[:, :k]]  # (T, k, 3): the k nearest are the first k of the k_max nearest
+        nb = g - g.mean(axis=1, keepdims=True)  # (T, k, 3)
+        cov = np.matmul(nb.transpose(0, 2, 1), nb) / k  # (T, 3, 3)
         out.append(np.sqrt(np.clip(np.linalg.eigvalsh(cov)[:, ::-1], 0.0, None)) / UNIT)  # (T, 3) largest first
     per_thin = np.concatenate(out, axis=1)  # (T, CHANNELS)
     nearest = tree.query(p, k=1)[1]  # (N,)

@@ -46,6 +46,31 @@ def test_descriptors_do_not_depend_on_the_pose_or_the_density():
     assert local_shape(np.zeros((0, 3))).shape == (0, CHANNELS)
 
 
+def _reference(xyz: np.ndarray) -> np.ndarray:
+    """The descriptors computed the plain way: one neighbour query per scale, the covariance summed
+    point by point (what local_shape computes with one query and batched products)."""
+    import open3d as o3d
+    from scipy.spatial import cKDTree
+
+    from grasp.model.local_shape import SCALES, UNIT
+
+    thin = np.asarray(o3d.geometry.PointCloud(o3d.utility.Vector3dVector(xyz)).voxel_down_sample(VOXEL).points)
+    tree, out = cKDTree(thin), []
+    for k in SCALES:
+        idx = tree.query(thin, k=min(k, len(thin)))[1]
+        nb = thin[idx] - thin[idx].mean(axis=1, keepdims=True)
+        cov = np.einsum("tki,tkj->tij", nb, nb) / idx.shape[1]
+        out.append(np.sqrt(np.clip(np.linalg.eigvalsh(cov)[:, ::-1], 0, None)) / UNIT)
+    return np.concatenate(out, axis=1)[tree.query(xyz, k=1)[1]]
+
+
+@pytest.mark.parametrize("n", [5000, 60])  # 60 points: fewer thinned points than the large scale's neighbours
+def test_descriptors_equal_the_plain_computation(n):
+    rng = np.random.default_rng(n)
+    pts = np.c_[rng.uniform(-0.06, 0.06, n), rng.normal(0, 0.01, (n, 2))]
+    np.testing.assert_allclose(local_shape(pts).numpy(), _reference(pts), rtol=1e-5, atol=1e-6)
+
+
 @pytest.fixture(scope="module")
 def setup(tmp_path_factory):
     release = write_miniature(tmp_path_factory.mktemp("shape") / "release")
