@@ -83,8 +83,8 @@ class RunConfig:
     #   own with seed + k (in members/<k>/ of the run folder; member 0 is the single model) and scored by the mean
     #   of their logits; trainable models only
     precision: str = "fp32"  # arithmetic of the training steps: "fp32" | "bf16" (forward and backward under
-    #   torch.autocast to bfloat16, weights, optimiser, moving average and every score in float32: 1.7x faster
-    #   a `fast` training step on a CPU with AVX512-BF16, slower where the CPU has none; see PRECISIONS)
+    #   torch.autocast to bfloat16; weights, optimiser, moving average and every score in float32): a `fast`
+    #   training step 1.7x as fast on a CPU with AVX512-BF16, slower on one without (emulated)
     val_weights: str = "objects"  # how early stopping's score weighs its two validation AUCs: "objects" (each by
     #   the number of objects that have groups of its kind, the unit the bootstrap resamples; on held-out task a
     #   fold's 5-6 validation tasks give same-grasp groups on 5-24 objects against within-task groups on 40-57)
