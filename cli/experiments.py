@@ -6,7 +6,7 @@ import click
 from cli.common import emit_json, handle_errors
 from cli.options import (augment_option, data_option, fusion_option, json_option, kg_spec, min_score_option,
                          model_preset_option, patience_option, quiet_option, seed_option, variant_option)
-from grasp.experiments.config import (SPLITS, STUDY_ABLATION_SPLITS, STUDY_ENSEMBLE_SPLITS, STUDY_EPOCHS, STUDY_MEMBERS,
+from grasp.experiments.config import (SPLITS, STUDY_ABLATION_SPLITS, STUDY_ENSEMBLE_SPLITS, STUDY_EPOCHS, STUDY_MEMBERS, STUDY_POINTS,
                                       STUDY_SPLITS, STUDY_VARIANTS, NODE_TEXTS, PRECISIONS, VAL_WEIGHTS,
                                       RunConfig)
 from grasp.model.config import TRANSFERS
@@ -56,6 +56,9 @@ def run_options(f):
         click.option("--local-shape/--no-local-shape", default=None,
                      help="Object points carry their local shape descriptors (the spread of their neighbourhood at "
                           "two scales; gripper-frame presets; default: the preset's)."),
+        click.option("--points", type=click.IntRange(2), default=None,
+                     help="Object points in each grasp's input (a crop keeps its share; default: the preset's, "
+                          "fast 256; a study: " + ", ".join(f"{k} {v}" for k, v in STUDY_POINTS.items()) + ")."),
         click.option("--node-text", type=click.Choice(NODE_TEXTS), default=None,
                      help="What the text model embeds per graph node: its label and WordNet gloss, or the label "
                           f"alone (default {RunConfig.node_text})."),
@@ -109,7 +112,7 @@ def _run_config(ctx, base: RunConfig | None = None, **o):
         heldout_edges=o["heldout_edges"], stage1_negatives=not o["no_stage1_negatives"], min_score=o["min_score"],
         kg=o["kg_spec"] or kg_spec(ctx), data=o["data_dir"], augment=o["augment"], fusion=o["fusion"], transfer=o["transfer"],
         pose_features=o["pose_features"], support_features=o["support_features"],
-        local_shape=o["local_shape"], ema=None if o["no_ema"] else (o["ema"] or base.ema),
+        local_shape=o["local_shape"], points=o["points"] or base.points, ema=None if o["no_ema"] else (o["ema"] or base.ema),
         patience=None if o["no_early_stopping"] else (o["patience"] or base.patience),
         min_epochs=o["min_epochs"] or base.min_epochs, val_weights=o["val_weights"] or base.val_weights,
         node_text=o["node_text"] or base.node_text, precision=o["precision"] or base.precision,
@@ -207,7 +210,8 @@ def ablate(ctx, models, variants, splits, ablation_splits, folds, seeds, members
 
     study = StudyConfig(models=models, variants=variants, splits=splits, ablation_splits=ablation_splits,
                         folds=folds, seeds=seeds or (), members=members, ensemble_splits=ensemble_splits,
-                        run=_run_config(ctx, RunConfig(epochs=STUDY_EPOCHS, precision=study_precision()), **o))
+                        run=_run_config(ctx, RunConfig(epochs=STUDY_EPOCHS, precision=study_precision(),
+                                                       points=STUDY_POINTS.get(o["preset"])), **o))
     import os
 
     run_study(study, out, progress=not o["quiet"], jobs=jobs or min(2, os.cpu_count() or 1))

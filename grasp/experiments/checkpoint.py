@@ -23,7 +23,7 @@ CHECKPOINT = "checkpoint.pt"  # the file name inside a run folder
 
 def build(cfg: RunConfig, adj, seed: int | None = None, point_channels: int = 0):
     """``(model, model config)`` of a run on the graph ``adj``: the preset (with ``cfg.lr``), text
-    (with ``cfg.augment`` / ``fusion`` / ``pose_features`` / ``support_features`` / ``local_shape`` when set), text
+    (with ``cfg.augment`` / ``fusion`` / ``pose_features`` / ``support_features`` / ``local_shape`` / ``points`` when set), text
     embeddings (of ``cfg.node_text``) for the models that take them, weights initialised from ``seed`` (default ``cfg.seed``);
     with ``cfg.members`` = K > 1 a :class:`~grasp.model.ensemble.Ensemble` of the K models of seeds ``seed .. seed + K - 1``.
     ``point_channels``: per-point input channels beyond the encoding's (:attr:`Inputs.point_channels`)."""
@@ -58,12 +58,24 @@ def build(cfg: RunConfig, adj, seed: int | None = None, point_channels: int = 0)
         step = CHANNELS if cfg.local_shape else -CHANNELS
         mcfg = mcfg.with_(encoder=replace(mcfg.encoder, local_shape=cfg.local_shape,
                                           in_features=mcfg.encoder.in_features + step))
+    if cfg.points is not None and cfg.points != mcfg.encoder.num_points:
+        mcfg = mcfg.with_(encoder=_with_points(mcfg.encoder, cfg.points, cfg.preset))
     if point_channels:
         mcfg = mcfg.with_(encoder=replace(mcfg.encoder, in_features=mcfg.encoder.in_features + point_channels))
     emb = text_embeddings(adj, glosses=cfg.node_text == "label+gloss") if get(cfg.model).text_embeddings else None
     get(cfg.model).load_class()  # imported before seeding: a first import may draw random numbers
     torch.manual_seed(seed)  # so that the weights depend on the seed only, not on what ran before
     return build_model(cfg.model, mcfg, adj, emb, seed=seed), mcfg
+
+
+def _with_points(enc, n: int, preset: str):
+    """The encoder configuration ``enc`` with ``n`` object points; a local crop keeps its share of them."""
+    local = round(enc.local_points * n / enc.num_points) if enc.local_points else 0
+    if enc.local_points and not 0 < local < n:
+        raise RunError(f"{n} points leave no room for both the crop and the global points of preset {preset!r}")
+    if enc.kind == "pointnet2" and enc.sa1.npoint is not None and n < enc.sa1.npoint:
+        raise RunError(f"preset {preset!r} samples {enc.sa1.npoint} centroids: it needs at least that many points, got {n}")
+    return replace(enc, num_points=n, local_points=local)
 
 
 def save_checkpoint(path: str | Path, state: dict) -> None:

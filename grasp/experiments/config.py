@@ -22,13 +22,17 @@ STUDY_ABLATION_SPLITS = ("task",)  # held-out settings on which GCNGrasp runs ev
 STUDY_EPOCHS = 15  # the study's cap of epochs (RunConfig.epochs): on 21 December 2026 the held-out-instance runs
 #   capped at 15 scored as those capped at 30 (three seeds' fold means 0.842 / 0.825 against 0.839 / 0.824) and the
 #   held-out-task runs the same to the third decimal (their best epochs lay within 15), in 60 % of the time
+STUDY_POINTS = {"fast": 128}  # the study's RunConfig.points for these presets (others: the preset's own): on 21
+#   December 2026 the `fast` recipe with 128 object points (a 64-point crop) scored as with its 256 on held-out
+#   instance (fold means of 4 training seeds 0.841 / 0.819 against 3 seeds' 0.841 / 0.820 in bf16) and
+#   held-out task (0.780 / 0.584 against 0.784 / 0.581, one seed) in about 60 % of the time per run
 STUDY_MEMBERS = 3  # deep ensembles in the default study (StudyConfig.members): this many models each ...
 STUDY_ENSEMBLE_MODELS = ("gcngrasp",)  # ... of these models on the first graph variant ...
 STUDY_ENSEMBLE_SPLITS = ("instance",)  # ... on these held-out settings
 # fields added after runs were recorded, with the value a record without them was trained with
 _BEFORE = {"ema": None, "min_epochs": 1, "support_features": False, "val_weights": "even", "node_text": "label",
            "local_shape": False}
-_AFTER = {"split_seed": 0, "transfer": None, "members": 1, "precision": "fp32"}  # later fields, left out of to_json at these values
+_AFTER = {"split_seed": 0, "transfer": None, "members": 1, "precision": "fp32", "points": None}  # later fields, left out of to_json at these values
 #   (a field moves to _BEFORE when a preset's default changes: records without it keep what they trained with)
 _TYPES = {"str": (str,), "int": (int,), "float": (int, float), "bool": (bool,), "None": (type(None),)}
 
@@ -66,6 +70,8 @@ class RunConfig:
     transfer: str | None = None  # GCNGrasp: how unseen tasks / classes borrow, grasp.model.config.TRANSFERS (None: the preset's)
     pose_features: bool | None = None  # join the probe's pose features to the shape embedding (None: the preset's)
     support_features: bool | None = None  # join the grasp's features against gravity (grasp.model.support; None: the preset's)
+    points: int | None = None  # object points in each grasp's input (EncoderConfig.num_points; None: the preset's);
+    #   a gripper-frame preset keeps its crop's share of them (half in `fast`)
     local_shape: bool | None = None  # object points carry local shape descriptors (grasp.model.local_shape; gripper-frame
     #   encoders only; None: the preset's)
     node_text: str = "label+gloss"  # what the text model embeds per graph node: "label+gloss" ("<label>: <gloss>"
@@ -125,6 +131,8 @@ class RunConfig:
             raise RunError(f"fusion must be one of {', '.join(FUSIONS)}, not {self.fusion!r}")
         if self.transfer is not None and (self.transfer not in TRANSFERS or self.model != "gcngrasp"):
             raise RunError(f"transfer must be one of {', '.join(TRANSFERS)}, for gcngrasp only; got {self.transfer!r}")
+        if self.points is not None and self.points < 2:
+            raise RunError(f"points must be >= 2, got {self.points}")
         if self.val_grasps is not None and self.val_grasps < 1:
             raise RunError(f"val_grasps must be >= 1, got {self.val_grasps}")
         if self.members < 1:

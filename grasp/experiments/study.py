@@ -12,7 +12,7 @@ import numpy as np
 
 from grasp.experiments import discrimination
 from grasp.experiments.config import (CONFIG, STUDY_ABLATION_SPLITS, STUDY_ENSEMBLE_MODELS, STUDY_ENSEMBLE_SPLITS,
-                                      STUDY_EPOCHS, STUDY_MEMBERS, STUDY_SPLITS, STUDY_VARIANTS, RunConfig, read_json)
+                                      STUDY_EPOCHS, STUDY_MEMBERS, STUDY_POINTS, STUDY_SPLITS, STUDY_VARIANTS, RunConfig, read_json)
 from grasp.experiments.errors import RunError
 from grasp.experiments.metrics import LEVELS, summary
 from grasp.experiments.train import MEMBERS, read_predictions, run, write_json
@@ -42,8 +42,10 @@ class StudyConfig:
     members: int = STUDY_MEMBERS
     ensemble_models: tuple[str, ...] = STUDY_ENSEMBLE_MODELS
     ensemble_splits: tuple[str, ...] = STUDY_ENSEMBLE_SPLITS
-    # everything else of each run (a study trains in bf16 where the CPU has it natively: study_precision)
-    run: RunConfig = field(default_factory=lambda: RunConfig(epochs=STUDY_EPOCHS, precision=study_precision()))
+    # everything else of each run (a study trains in bf16 where the CPU has it natively, study_precision, and
+    # the `fast` recipe with STUDY_POINTS)
+    run: RunConfig = field(default_factory=lambda: RunConfig(epochs=STUDY_EPOCHS, precision=study_precision(),
+                                                             points=STUDY_POINTS.get(RunConfig.preset)))
 
     def plan(self) -> list[RunConfig]:
         runs = []
@@ -61,6 +63,7 @@ class StudyConfig:
                             runs.append(replace(self.run, model=info.name, variant=variant, split=split, fold=fold,
                                                 seed=seed, transfer=self.run.transfer if info.name == "gcngrasp" else None,
                                                 precision=self.run.precision if info.trainable and info.network else "fp32",
+                                                points=self.run.points if info.trainable and info.network else None,
                                                 members=self.members if ensemble else 1).validate())
         return runs
 

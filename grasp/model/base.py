@@ -245,11 +245,15 @@ class GraspModel(nn.Module):
         return F.binary_cross_entropy_with_logits(logits, labels.to(logits.dtype))
 
     def optimizer(self) -> torch.optim.Optimizer | None:
-        """Adam over the trainable parameters (None for models without any, e.g. Random)."""
+        """Adam over the trainable parameters (None for models without any, e.g. Random): PyTorch's
+        fused kernel where the parameters' device has one (CPU and CUDA; the same update, rounded
+        in another order: a `fast` model's step 0.9 ms against 5.4-6.0 ms for the per-tensor loop
+        on the 2-core AMD EPYC VM), else the per-tensor loop."""
         params = [p for p in self.parameters() if p.requires_grad]
         if not params:
             return None
-        return torch.optim.Adam(params, lr=self.cfg.lr, weight_decay=self.cfg.weight_decay)
+        fused = all(p.device.type in ("cpu", "cuda") and p.dtype.is_floating_point for p in params)
+        return torch.optim.Adam(params, lr=self.cfg.lr, weight_decay=self.cfg.weight_decay, fused=fused or None)
 
     # ---- inference -----------------------------------------------------------------------------
     @property

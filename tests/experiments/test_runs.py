@@ -198,6 +198,8 @@ def test_train_options_set_the_moving_average(mini, tmp_path, flags, ema):
     (("--node-text", "label"), "node_text", "label"),
     ((), "precision", "fp32"),
     (("--precision", "bf16"), "precision", "bf16"),
+    ((), "points", None),  # None: the preset's
+    (("--points", "128"), "points", 128),
 ])
 def test_train_options_reach_the_run_record(mini, tmp_path, flags, field, value):
     out = tmp_path / "r"

@@ -196,3 +196,30 @@ def test_buffers_are_plain_tensors_for_ddp_and_devices(adj, emb, cloud, grasps):
         m2 = copy.deepcopy(m).double().float()
         assert np.allclose(m.score(cloud, grasps, "pour", "mug.n.04"), m2.score(cloud, grasps, "pour", "mug.n.04"))
     assert isinstance(build_model("sgn-we", CFG, adj, emb), SGNWordEmbedding)  # the CLI's spelling
+
+
+def test_the_fused_optimiser_steps_as_the_per_tensor_loop(adj, emb, cloud, grasps):
+    """``GraspModel.optimizer`` is PyTorch's fused Adam on the CPU: from the same weights and
+    gradients its steps are those of the per-tensor Adam up to rounding."""
+    torch.manual_seed(0)
+    model = GCNGrasp(CFG, adj, emb)
+    params = [p for p in model.parameters() if p.requires_grad]
+    fused = model.optimizer()
+    assert fused.defaults["fused"]
+    copies = [p.detach().clone().requires_grad_() for p in params]
+    loop = torch.optim.Adam(copies, lr=CFG.lr, weight_decay=CFG.weight_decay)
+    assert not loop.defaults["fused"]
+    pts, t, c = _batch(model, cloud, grasps, "pour", "mug.n.04")
+    y = torch.tensor([1.0, 0, 1, 0, 1, 0])
+    for _ in range(3):  # the same gradients each step (the model's own), given to both
+        fused.zero_grad()
+        model.loss(model(pts, t, c), y).backward()
+        for p, q in zip(params, copies):
+            q.grad = p.grad.clone()
+        before = [p.detach().clone() for p in params]
+        fused.step()
+        loop.step()
+        for p, q, b in zip(params, copies, before):
+            assert torch.allclose(p - b, q.detach() - b, rtol=1e-4, atol=1e-3 * CFG.lr)
+            q.data.copy_(p.detach())  # continue from the same weights
+    assert any(not torch.equal(p, b) for p, b in zip(params, before))  # the steps moved the weights
