@@ -386,6 +386,71 @@ def bench_bf16(adj: Adjacency, b: int = 32, reps: int = 15) -> dict:
             "fp32_over_bf16_median": med["fp32"] / med["bf16"]}
 
 
+def bench_points(adj: Adjacency, b: int = 32, tasks: int = 8, reps: int = 15) -> dict:
+    """The study's training step of the `fast` recipe (bf16 autocast where the CPU has it natively,
+    else fp32; ``b`` grasps judged for ``tasks`` tasks each, as a batch of the procedural data
+    holds) with the preset's 256 object points and the study's 128 (``RunConfig.points``), repeats
+    alternating, one thread; and one step of the fused Adam (``GraspModel.optimizer``) against
+    the per-tensor loop on the same weights and gradients."""
+    from dataclasses import replace
+
+    from grasp.experiments.study import study_precision
+    from grasp.model.base import model_inputs
+
+    cfg0, cloud, grasps, t, c = _fast_case(adj, b)
+    group = torch.arange(b).repeat_interleave(tasks)  # (b * tasks,) grasp of each pair
+    tt, cc = t.repeat_interleave(tasks), c.repeat_interleave(tasks)
+    labels = (torch.arange(b * tasks) % 2).float()
+    bf16 = study_precision() == "bf16"
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        torch.manual_seed(0)
+        emb = torch.randn(adj.num_nodes, 384)
+        steps, ms = {}, {}
+        for n in (256, 128):
+            e = cfg0.encoder
+            cfg = cfg0.with_(encoder=replace(e, num_points=n, local_points=e.local_points * n // e.num_points))
+            pts = model_inputs(cfg, cloud, torch.as_tensor(grasps, dtype=torch.float32), seed=0)  # (b, n', C)
+            m = GCNGrasp(cfg, adj, emb)
+            m.train()
+            opt = m.optimizer()
+
+            def step(m=m, opt=opt, pts=pts):
+                with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
+                    logits = m.forward_grouped(pts, group, tt, cc)
+                loss = m.loss(logits.float(), labels)
+                opt.zero_grad(set_to_none=True)
+                loss.backward()
+                opt.step()
+
+            steps[n], ms[n] = step, []
+            for _ in range(3):  # warm-up
+                step()
+        for _ in range(reps):
+            for n, step in steps.items():
+                t0 = time.perf_counter()
+                step()
+                ms[n].append((time.perf_counter() - t0) * 1e3)
+        params = [p for p in m.parameters() if p.requires_grad]
+        adam = {"fused": m.optimizer(), "per_tensor": torch.optim.Adam(params, lr=m.cfg.lr)}
+        adam_ms = {k: [] for k in adam}
+        for _ in range(reps):
+            for k, opt in adam.items():
+                t0 = time.perf_counter()
+                opt.step()
+                adam_ms[k].append((time.perf_counter() - t0) * 1e3)
+    finally:
+        torch.set_num_threads(before)
+    med = {n: statistics.median(v) for n, v in ms.items()}
+    amed = {k: statistics.median(v) for k, v in adam_ms.items()}
+    return {"preset": "fast", "batch": b, "tasks_per_grasp": tasks, "threads": 1, "precision": "bf16" if bf16 else "fp32",
+            "step_256_points_ms": (min(ms[256]), med[256]), "step_128_points_ms": (min(ms[128]), med[128]),
+            "256_over_128_median": med[256] / med[128],
+            "adam_fused_ms": (min(adam_ms["fused"]), amed["fused"]),
+            "adam_per_tensor_ms": (min(adam_ms["per_tensor"]), amed["per_tensor"])}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", type=Path, help="also write the figures here")
@@ -407,6 +472,7 @@ def main() -> None:
     res["cpu_preset"] = bench_preset("cpu", GCNGraspConfig.cpu(), adj, b_fwd=16, b_train=16, reps=3)
     res["fast_preset"] = bench_fast(adj)
     res["fast_bf16"] = bench_bf16(adj)
+    res["fast_points"] = bench_points(adj)
     if not args.no_compile:
         res["fast_compiled"] = bench_compile(adj)
     if not args.quick:

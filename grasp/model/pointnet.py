@@ -47,28 +47,17 @@ class PointNetEncoder(nn.Module):
                 g = torch.cat(_run_max(h, blocks, self.pools), dim=-1)  # (B, pools*C)
             else:
                 neg = torch.finfo(h.dtype).min
-                g = torch.cat([_max(h.masked_fill((kind != k).unsqueeze(-1), neg)) for k in range(self.pools)],
+                g = torch.cat([h.masked_fill((kind != k).unsqueeze(-1), neg).amax(1) for k in range(self.pools)],
                               dim=-1)  # (B, pools*C)
         else:
-            g = _max(h)  # (B, C)
+            g = h.amax(dim=1)  # (B, C)
         return self.out(self.drop(self.fc(g)))  # (B, out_dim)
 
 
-def _max(h: torch.Tensor) -> torch.Tensor:
-    """The max-pool over points, ``(B, N, C) -> (B, C)``: the values of ``h.amax(1)``; the gradient
-    goes to the first point holding each channel's maximum, where ``amax`` shares it among tied
-    points. The weights' gradient is the same up to rounding when the tied points are the same
-    point drawn twice (the resampling repeats points of small clouds), and another subgradient
-    of the max when distinct points tie (bfloat16 steps round many values alike). The backward
-    scatters B x C values instead of comparing, counting and dividing all B x N x C (a `fast`
-    training step in bf16 about 10 % faster on the 2-core AMD EPYC VM)."""
-    return h.max(dim=1).values
-
-
 def _run_max(h: torch.Tensor, blocks: dict[int, slice], pools: int) -> list[torch.Tensor]:
-    """The max (:func:`_max`) over each kind's run of points, kinds ``0 .. pools - 1``, from one ``split``.
+    """The max over each kind's run of points, kinds ``0 .. pools - 1``, from one ``split``.
 
-    The same values and gradients as ``_max(h[:, blocks[k]])`` (byte for byte), with a cheaper
+    The same values and gradients as ``h[:, blocks[k]].amax(1)`` (byte for byte), with a cheaper
     backward: ``split`` hands each run its gradient as one part of a single ``cat``, where each
     slice's backward writes into a zero-filled copy of the whole of ``h``.
 
@@ -77,7 +66,7 @@ def _run_max(h: torch.Tensor, blocks: dict[int, slice], pools: int) -> list[torc
     """
     runs = sorted(blocks.items(), key=lambda kv: kv[1].start)  # [(kind, slice)] in the order along N
     parts = h.split([sl.stop - sl.start for _, sl in runs], dim=1)  # contiguous runs covering 0..N
-    pooled = {k: _max(p) for (k, _), p in zip(runs, parts)}
+    pooled = {k: p.amax(dim=1) for (k, _), p in zip(runs, parts)}
     return [pooled[k] for k in range(pools)]
 
 

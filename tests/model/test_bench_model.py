@@ -32,3 +32,14 @@ def test_bf16_case_times_both_arithmetics_on_the_fast_model():
         best, median = res[key]
         assert 0 < best <= median
     assert res["fp32_over_bf16_median"] > 0 and isinstance(res["native"], bool)
+
+
+def test_points_case_times_both_point_counts_and_both_optimisers():
+    bench = load_script(ROOT / "bench" / "bench_model.py")
+    threads = torch.get_num_threads()
+    res = bench.bench_points(bench.graph(), b=4, tasks=2, reps=1)
+    assert torch.get_num_threads() == threads  # restored
+    for key in ("step_256_points_ms", "step_128_points_ms", "adam_fused_ms", "adam_per_tensor_ms"):
+        best, median = res[key]
+        assert 0 < best <= median
+    assert res["256_over_128_median"] > 0 and res["precision"] in ("fp32", "bf16")

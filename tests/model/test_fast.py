@@ -165,8 +165,8 @@ def test_a_batch_of_several_objects_encodes_and_augments_as_each_grasp_alone(con
 
 
 def test_pooling_the_runs_of_points_matches_slices_in_values_and_gradients():
-    """PointNetEncoder pools each kind's run from one split: the bytes of slice + max, ties included."""
-    from grasp.model.pointnet import _max, _run_max
+    """PointNetEncoder pools each kind's run from one split: the bytes of slice + amax, ties included."""
+    from grasp.model.pointnet import _run_max
 
     torch.manual_seed(0)
     h = torch.relu(torch.randn(4, 20, 6))
@@ -180,33 +180,6 @@ def test_pooling_the_runs_of_points_matches_slices_in_values_and_gradients():
         (out * w).sum().backward()
         return out, x.grad
 
-    ref = grads(lambda x: [_max(x[:, blocks[k]]) for k in range(3)])
+    ref = grads(lambda x: [x[:, blocks[k]].amax(1) for k in range(3)])
     new = grads(lambda x: _run_max(x, blocks, 3))
     assert torch.equal(ref[0], new[0]) and torch.equal(ref[1], new[1])
-
-
-def test_the_max_pool_gives_amax_values_and_the_same_weight_gradients_on_duplicated_points():
-    """``_max`` hands a tied maximum's gradient to one point where ``amax`` shares it; on points drawn
-    twice (the ties of fp32 training) the layer below gets the same gradient up to rounding."""
-    from grasp.model.pointnet import _max
-
-    torch.manual_seed(0)
-    pts = torch.randn(3, 10, 4)
-    pts[:, 7] = pts[:, 2]  # a point drawn twice
-    lin = torch.nn.Linear(4, 8)
-    w = torch.randn(3, 8)
-
-    def weight_grad(pool):
-        lin.zero_grad()
-        out = pool(torch.relu(lin(pts)))  # (3, 8)
-        (out * w).sum().backward()
-        return out.detach(), lin.weight.grad.clone(), lin.bias.grad.clone()
-
-    ref, new = weight_grad(lambda h: h.amax(1)), weight_grad(_max)
-    assert torch.equal(ref[0], new[0])
-    assert torch.allclose(ref[1], new[1], atol=1e-6) and torch.allclose(ref[2], new[2], atol=1e-6)
-    h = torch.relu(lin(pts)).detach().requires_grad_()
-    _max(h).sum().backward()
-    tied = (h == h.amax(1, keepdim=True)) & (h > 0)
-    assert bool((tied[:, 2] & tied[:, 7]).any())  # the case was exercised: a tie between the two copies
-    assert torch.equal(h.grad.sum(1), torch.ones(3, 8)) and bool(((h.grad != 0).sum(1) == 1).all())  # one point each
