@@ -33,5 +33,7 @@ else
   exit 1
 fi
 echo "setup: installing Debian packages:$missing"
-$sudo apt-get update -qq
-DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends $missing
+# wait for another apt/dpkg run (a second `make setup`, unattended upgrades) instead of failing on its lock
+lock="-o DPkg::Lock::Timeout=600"
+$sudo apt-get $lock update -qq
+DEBIAN_FRONTEND=noninteractive $sudo apt-get $lock install -y -qq --no-install-recommends $missing

@@ -149,4 +149,4 @@ def test_a_changed_graph_keeps_the_learned_rows_by_name(tmp_path):
     for i, n in enumerate(adj.names):
         assert torch.equal(changed.node_embed[pos[n]], model.node_embed[i]), n
         assert bool(changed.seen[pos[n]]) == bool(model.seen[i]), n
-    assert float(changed.node_embed[pos["beaker.n.02"]].abs().sum()) == 0.0 and not bool(changed.seen[pos["beaker.n.02"]])
+    assert float(changed.node_embed.detach()[pos["beaker.n.02"]].abs().sum()) == 0.0 and not bool(changed.seen[pos["beaker.n.02"]])
